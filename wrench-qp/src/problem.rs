@@ -498,10 +498,7 @@ type PseudoInverse = (Vec<Vector6<f64>>, usize, Matrix6<f64>);
 /// for this `G`: the 6 x 6 normal matrix `G G^T` when `G` is well conditioned (the usual
 /// case), a QR factorisation of `G^T` when it is moderately conditioned, and the SVD otherwise
 /// (rank-deficient grasps).
-fn pseudo_inverse(
-    g: &DMatrix<f64>,
-    cols: &[Vector6<f64>],
-) -> Result<PseudoInverse, QpError> {
+fn pseudo_inverse(g: &DMatrix<f64>, cols: &[Vector6<f64>]) -> Result<PseudoInverse, QpError> {
     let m = cols.len();
     let rows_of = |p: &DMatrix<f64>| -> Vec<Vector6<f64>> {
         (0..m)

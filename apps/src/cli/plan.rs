@@ -1,0 +1,425 @@
+//! `plan`: the course planner on one mesh, with a human summary, JSON and an SVG picture.
+
+use std::fmt::Write as _;
+use std::path::PathBuf;
+use std::time::Instant;
+
+use serde::Serialize;
+
+use super::json::{GripperJson, MeshReportJson, p3, rows4, v3};
+use super::progress::Bars;
+use super::{ModelArgs, OutputArgs, load_mesh};
+use crate::error::AppError;
+use crate::planner::{
+    CollisionKind, MetricKind, PlanConfig, PlanResult, PlanStop, PointSource, RhoChoice,
+    SamplerKind, gripper_for, plan,
+};
+
+/// Arguments of `plan`.
+#[derive(Debug, clap::Args)]
+pub struct Args {
+    #[command(flatten)]
+    pub model: ModelArgs,
+    /// Metric that ranks the candidates.
+    #[arg(long, value_enum, default_value_t = MetricKind::RobustForceClosure)]
+    pub metric: MetricKind,
+    #[command(flatten)]
+    pub planner: PlannerArgs,
+    /// Draw the selected grasps to this SVG file.
+    #[arg(long)]
+    pub svg: Option<PathBuf>,
+    #[command(flatten)]
+    pub output: OutputArgs,
+}
+
+/// The planner's flags (shared by `plan` and `compare`).
+#[derive(Debug, Clone, clap::Args)]
+pub struct PlannerArgs {
+    /// Candidate sampler: random pairs of sample points (course) or antipodal rays.
+    #[arg(long, value_enum, default_value_t = SamplerKind::Pairs)]
+    pub sampler: SamplerKind,
+    /// Sample points for the pair sampler: mesh vertices (course) or area-uniform points.
+    #[arg(long, value_enum, default_value_t = PointSource::Vertices)]
+    pub points: PointSource,
+    /// Number of sample points N.
+    #[arg(long, default_value_t = 1000)]
+    pub samples: usize,
+    /// Candidate pairs drawn and scored per round.
+    #[arg(long, default_value_t = 500)]
+    pub pairs: usize,
+    /// Number of feasible grasps to return.
+    #[arg(long, default_value_t = 5)]
+    pub top: usize,
+    /// Roll angles about the closing axis checked per grasp.
+    #[arg(long, default_value_t = 100)]
+    pub orientations: usize,
+    /// Collision check: the course's segments or the complete swept check with the table.
+    #[arg(long, value_enum, default_value_t = CollisionKind::Swept)]
+    pub collision: CollisionKind,
+    /// Smallest contact distance (m); default the gripper's smallest opening.
+    #[arg(long, allow_negative_numbers = true)]
+    pub min_width: Option<f64>,
+    /// Largest contact distance (m); default the gripper's largest opening.
+    #[arg(long, allow_negative_numbers = true)]
+    pub max_width: Option<f64>,
+    /// Both contacts at least this far above the table (m).
+    #[arg(long, default_value_t = 0.03, allow_negative_numbers = true)]
+    pub min_height: f64,
+    /// Sampling rounds (the first included) before giving up.
+    #[arg(long, default_value_t = 5)]
+    pub max_rounds: usize,
+}
+
+/// Every parameter used.
+#[derive(Debug, Serialize)]
+pub struct ParamsJson {
+    pub mesh: String,
+    pub scale: f64,
+    pub metric: &'static str,
+    pub sampler: &'static str,
+    pub points: &'static str,
+    pub samples: usize,
+    pub pairs: usize,
+    pub top: usize,
+    pub orientations: usize,
+    pub collision: &'static str,
+    pub mu: f64,
+    pub gamma: f64,
+    pub facets: usize,
+    pub mass: f64,
+    /// The rho used (m).
+    pub rho: f64,
+    /// `"auto"` or `"given"`.
+    pub rho_mode: &'static str,
+    pub min_width: f64,
+    pub max_width: f64,
+    pub min_height: f64,
+    /// Table height (m, z in O): the mesh's lowest point.
+    pub table_z: f64,
+    pub max_rounds: usize,
+    pub seed: u64,
+    /// How `normalized_score` is computed.
+    pub normalization: &'static str,
+    pub gripper: GripperJson,
+}
+
+/// One returned grasp.
+#[derive(Debug, Serialize)]
+pub struct GraspJson {
+    /// Contact points (m, frame O).
+    pub contacts: [[f64; 3]; 2],
+    /// Outward unit normals at the contacts (frame O).
+    pub normals: [[f64; 3]; 2],
+    /// Contact distance (m).
+    pub width: f64,
+    /// Raw metric score.
+    pub score: f64,
+    /// Score relative to the best scored candidate.
+    pub normalized_score: f64,
+    /// First collision-free roll index i (theta = 2 pi i / orientations).
+    pub roll_index: usize,
+    /// That roll angle (rad).
+    pub roll_angle: f64,
+    /// Pose of the grasp frame G in O, 4x4 homogeneous, one array per row.
+    pub X_OG: [[f64; 4]; 4],
+    /// Sampling round (0-based) that drew it.
+    pub round: usize,
+}
+
+/// Wall time per stage (ms).
+#[derive(Debug, Serialize)]
+pub struct TimingJson {
+    pub load: f64,
+    pub sample: f64,
+    pub score: f64,
+    pub collision: f64,
+    pub planning: f64,
+    pub total: f64,
+}
+
+/// Counts.
+#[derive(Debug, Serialize)]
+pub struct CountsJson {
+    pub sampled: usize,
+    pub draws: usize,
+    pub filtered: usize,
+    pub filtered_too_low: usize,
+    pub filtered_width: usize,
+    pub filtered_repeated: usize,
+    pub filtered_missed: usize,
+    pub filtered_outside_cone: usize,
+    pub duplicates: usize,
+    pub scored: usize,
+    pub score_errors: usize,
+    pub collision_checked: usize,
+    pub collision_rejected: usize,
+    pub feasible: usize,
+    pub rounds: usize,
+}
+
+/// The whole `plan` output.
+#[derive(Debug, Serialize)]
+pub struct PlanJson {
+    pub params: ParamsJson,
+    pub mesh_report: MeshReportJson,
+    pub grasps: Vec<GraspJson>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub timing_ms: Option<TimingJson>,
+    pub counts: CountsJson,
+    /// `found_top`, `round_limit` or `candidates_exhausted`.
+    pub stop: &'static str,
+    pub message: String,
+    pub warnings: Vec<String>,
+}
+
+/// Builds the planner configuration from the flags; also says whether the gripper's opening
+/// range had to be widened for the width bounds.
+///
+/// # Errors
+/// [`AppError::BadInput`] for inconsistent width bounds.
+pub fn config(
+    m: &ModelArgs,
+    pa: &PlannerArgs,
+    metric: MetricKind,
+) -> Result<(PlanConfig, bool), AppError> {
+    let mut cfg = PlanConfig::course(metric);
+    let p = *cfg.gripper.params();
+    let min_width = pa.min_width.unwrap_or(p.opening_min);
+    let max_width = pa.max_width.unwrap_or(p.opening_max);
+    let (gripper, widened) = gripper_for(min_width, max_width).map_err(AppError::BadInput)?;
+    cfg.sampler = pa.sampler;
+    cfg.points = pa.points;
+    cfg.samples = pa.samples;
+    cfg.pairs = pa.pairs;
+    cfg.top = pa.top;
+    cfg.orientations = pa.orientations;
+    cfg.collision = pa.collision;
+    cfg.mu = m.mu;
+    cfg.gamma = m.gamma;
+    cfg.facets = m.facets;
+    cfg.mass = m.mass;
+    cfg.rho = m.rho;
+    cfg.min_width = min_width;
+    cfg.max_width = max_width;
+    cfg.min_height = pa.min_height;
+    cfg.max_rounds = pa.max_rounds;
+    cfg.seed = m.seed;
+    cfg.gripper = gripper;
+    Ok((cfg, widened))
+}
+
+/// The CLI name of a sampler.
+pub fn sampler_name(s: SamplerKind) -> &'static str {
+    match s {
+        SamplerKind::Pairs => "pairs",
+        SamplerKind::Antipodal => "antipodal",
+    }
+}
+
+/// The CLI name of a point source.
+pub fn points_name(p: PointSource) -> &'static str {
+    match p {
+        PointSource::Vertices => "vertices",
+        PointSource::Surface => "surface",
+    }
+}
+
+/// The CLI name of a collision check.
+pub fn collision_name(c: CollisionKind) -> &'static str {
+    match c {
+        CollisionKind::Segments => "segments",
+        CollisionKind::Swept => "swept",
+    }
+}
+
+/// The stop reason in words.
+pub fn stop_message(result: &PlanResult, cfg: &PlanConfig) -> String {
+    let n = result.grasps.len();
+    match result.stop {
+        PlanStop::FoundTop => format!(
+            "found {n} feasible grasps in {} round(s)",
+            result.counts.rounds
+        ),
+        PlanStop::RoundLimit => format!(
+            "round limit hit: {n} of {} feasible grasps after {} round(s) of {} candidates",
+            cfg.top, result.counts.rounds, cfg.pairs
+        ),
+        PlanStop::CandidatesExhausted => format!(
+            "candidates exhausted: the sampler's draw budget ran out after {} round(s); {n} of {} feasible grasps",
+            result.counts.rounds, cfg.top
+        ),
+    }
+}
+
+/// Runs `plan`.
+///
+/// # Errors
+/// [`AppError::BadInput`] for bad flags or mesh, [`AppError::NoFeasible`] when no grasp is
+/// feasible (the JSON is still written), [`AppError::Failure`] for output errors.
+pub fn run(args: Args) -> Result<(), AppError> {
+    let t0 = Instant::now();
+    let (cfg, widened) = config(&args.model, &args.planner, args.metric)?;
+    let mesh = load_mesh(&args.model)?;
+    let load_ms = t0.elapsed().as_secs_f64() * 1e3;
+    let bars = Bars::new(args.output.quiet);
+    let result = plan(&mesh, &cfg, &bars).map_err(|e| AppError::BadInput(e.0))?;
+    bars.finish();
+    if let Some(path) = &args.svg {
+        let svg = super::svg::plan_picture(&mesh, &result, &cfg);
+        std::fs::write(path, svg).map_err(|e| {
+            AppError::Failure(format!("cannot write SVG to {}: {e}", path.display()))
+        })?;
+    }
+    let message = stop_message(&result, &cfg);
+    let mut warnings = result.warnings.clone();
+    if widened {
+        warnings.insert(
+            0,
+            format!(
+                "width bounds [{}, {}] m exceed Baxter's opening range; the gripper's range was widened",
+                cfg.min_width, cfg.max_width
+            ),
+        );
+    }
+    let c = &result.counts;
+    let json = PlanJson {
+        params: ParamsJson {
+            mesh: args.model.mesh.display().to_string(),
+            scale: args.model.scale,
+            metric: cfg.metric.cli_name(),
+            sampler: sampler_name(cfg.sampler),
+            points: points_name(cfg.points),
+            samples: cfg.samples,
+            pairs: cfg.pairs,
+            top: cfg.top,
+            orientations: cfg.orientations,
+            collision: collision_name(cfg.collision),
+            mu: cfg.mu,
+            gamma: cfg.gamma,
+            facets: cfg.facets,
+            mass: cfg.mass,
+            rho: result.rho,
+            rho_mode: match cfg.rho {
+                RhoChoice::Auto => "auto",
+                RhoChoice::Value(_) => "given",
+            },
+            min_width: cfg.min_width,
+            max_width: cfg.max_width,
+            min_height: cfg.min_height,
+            table_z: result.table_z,
+            max_rounds: cfg.max_rounds,
+            seed: cfg.seed,
+            normalization: if cfg.metric.higher_is_better() {
+                "score / best score among all scored candidates"
+            } else {
+                "best score / score among all scored candidates (lower is better)"
+            },
+            gripper: GripperJson::of(&cfg.gripper, widened),
+        },
+        mesh_report: MeshReportJson::of(&mesh),
+        grasps: result
+            .grasps
+            .iter()
+            .map(|g| GraspJson {
+                contacts: g.candidate.contacts.map(|c| p3(&c.p_OS)),
+                normals: g.candidate.contacts.map(|c| v3(&c.n_out_O)),
+                width: g.candidate.width,
+                score: g.score,
+                normalized_score: g.normalized_score,
+                roll_index: g.roll_index,
+                roll_angle: g.theta,
+                X_OG: rows4(&g.X_OG),
+                round: g.round,
+            })
+            .collect(),
+        timing_ms: (!args.output.no_timing).then(|| TimingJson {
+            load: load_ms,
+            sample: result.timing.sample,
+            score: result.timing.score,
+            collision: result.timing.collision,
+            planning: result.timing.planning,
+            total: t0.elapsed().as_secs_f64() * 1e3,
+        }),
+        counts: CountsJson {
+            sampled: c.sampled,
+            draws: c.draws,
+            filtered: c.filtered,
+            filtered_too_low: c.rejected.too_low,
+            filtered_width: c.rejected.width,
+            filtered_repeated: c.rejected.repeated,
+            filtered_missed: c.rejected.missed,
+            filtered_outside_cone: c.rejected.outside_cone,
+            duplicates: c.duplicates,
+            scored: c.scored,
+            score_errors: c.score_errors,
+            collision_checked: c.collision_checked,
+            collision_rejected: c.collision_rejected,
+            feasible: result.grasps.len(),
+            rounds: c.rounds,
+        },
+        stop: result.stop.name(),
+        message: message.clone(),
+        warnings: warnings.clone(),
+    };
+    args.output.write_json(&json)?;
+    args.output.summary(&summary(&args, &json));
+    if result.grasps.is_empty() {
+        return Err(AppError::NoFeasible(format!(
+            "no collision-free grasp on {}: {message}",
+            args.model.mesh.display()
+        )));
+    }
+    Ok(())
+}
+
+fn summary(args: &Args, j: &PlanJson) -> String {
+    let mut s = String::new();
+    let r = &j.mesh_report;
+    let _ = writeln!(
+        s,
+        "{}: {} triangles, {}, {} boundary / {} non-manifold edges{}",
+        args.model.mesh.display(),
+        r.triangles,
+        if r.closed { "closed" } else { "open" },
+        r.boundary_edges,
+        r.non_manifold_edges,
+        if r.flipped { ", flipped" } else { "" }
+    );
+    let c = &j.counts;
+    let _ = writeln!(
+        s,
+        "metric {}, {} sampler: {} draws, {} filtered, {} scored, {} collision-checked, {} rejected, {} round(s)",
+        j.params.metric,
+        j.params.sampler,
+        c.draws,
+        c.filtered,
+        c.scored,
+        c.collision_checked,
+        c.collision_rejected,
+        c.rounds
+    );
+    for (i, g) in j.grasps.iter().enumerate() {
+        let _ = writeln!(
+            s,
+            "  #{} score {:.4} (normalised {:.3}), width {:.4} m, roll {} ({:.1} deg)",
+            i + 1,
+            g.score,
+            g.normalized_score,
+            g.width,
+            g.roll_index,
+            g.roll_angle.to_degrees()
+        );
+    }
+    let _ = writeln!(s, "{}", j.message);
+    for w in &j.warnings {
+        let _ = writeln!(s, "warning: {w}");
+    }
+    if let Some(t) = &j.timing_ms {
+        let _ = writeln!(
+            s,
+            "time: load {:.1} ms, sample {:.1} ms, score {:.1} ms, collision {:.1} ms, planning {:.1} ms, total {:.1} ms",
+            t.load, t.sample, t.score, t.collision, t.planning, t.total
+        );
+    }
+    s
+}

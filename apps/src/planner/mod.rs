@@ -1,0 +1,706 @@
+//! The course's grasp planner, seeded and deterministic.
+//!
+//! Sample N points (vertices or area-uniform), draw candidate pairs (or antipodal candidates)
+//! that pass the table-height and width filter, score them with one metric, take the top k,
+//! check each over n roll angles, drop the infeasible ones and draw, score and re-rank another
+//! batch until k feasible grasps exist or the round limit is hit.
+//!
+//! Everything random derives from one seed through [`sub_seed`], and every parallel step keeps
+//! input order, so the result does not depend on the number of threads.
+
+pub mod metric;
+
+use std::collections::HashSet;
+use std::time::Instant;
+
+use friction_cone::{ContactModel, WrenchSpace};
+use gripper_collision::{
+    Checks, GripperParams, ObjectGeometry, ParallelGripper, TablePlane, first_feasible,
+};
+use mesh_sampling::{
+    AntipodalSampling, CandidateFilter, CandidateGrasp, Candidates, MeshSurface, PairSampling,
+    Rejections, StopReason, SurfaceSample, sample_antipodal, sample_pairs, sample_surface,
+    sample_vertices,
+};
+use nalgebra::Isometry3;
+use rayon::prelude::*;
+
+pub use metric::{MetricKind, Scorer};
+
+/// Where the N sample points come from.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
+pub enum PointSource {
+    /// N distinct mesh vertices with vertex normals (the course).
+    Vertices,
+    /// N area-uniform surface points with face normals.
+    Surface,
+}
+
+/// How candidate pairs are drawn.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
+pub enum SamplerKind {
+    /// Random pairs of the N samples (the course).
+    Pairs,
+    /// mesh-sampling's antipodal sampler (rays inside the friction cone).
+    Antipodal,
+}
+
+/// Which collision check decides feasibility.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
+pub enum CollisionKind {
+    /// The course's 5 segments cast back along the approach (no table).
+    Segments,
+    /// The complete check: closed pose, approach sweep, closing sweep and the table.
+    Swept,
+}
+
+/// The characteristic length of the wrench space.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum RhoChoice {
+    /// GraspIt's choice: the largest distance from the centre of mass to the surface.
+    Auto,
+    /// An explicit value (m).
+    Value(f64),
+}
+
+/// Every parameter of a planning run.
+#[derive(Debug, Clone)]
+pub struct PlanConfig {
+    /// Metric to rank by.
+    pub metric: MetricKind,
+    /// Candidate sampler.
+    pub sampler: SamplerKind,
+    /// Sample points for the pair sampler.
+    pub points: PointSource,
+    /// N sample points (pair sampler).
+    pub samples: usize,
+    /// Candidates per round.
+    pub pairs: usize,
+    /// How many feasible grasps to return.
+    pub top: usize,
+    /// Roll angles checked per grasp.
+    pub orientations: usize,
+    /// Collision check.
+    pub collision: CollisionKind,
+    /// Friction coefficient.
+    pub mu: f64,
+    /// Torsional friction coefficient (m).
+    pub gamma: f64,
+    /// Friction pyramid facets.
+    pub facets: usize,
+    /// Object mass (kg), for the gravity metric.
+    pub mass: f64,
+    /// Wrench-space characteristic length.
+    pub rho: RhoChoice,
+    /// Smallest contact distance (m).
+    pub min_width: f64,
+    /// Largest contact distance (m).
+    pub max_width: f64,
+    /// Both contacts at least this far above the table (m).
+    pub min_height: f64,
+    /// Rounds of sampling (the first included) before giving up.
+    pub max_rounds: usize,
+    /// Master seed.
+    pub seed: u64,
+    /// The gripper.
+    pub gripper: ParallelGripper,
+}
+
+impl PlanConfig {
+    /// The course's defaults for a metric: 1000 vertices, 500 pairs, top 5, 100 rolls, the
+    /// complete check, mu 0.5, gamma 0.1, 8 facets, 0.25 kg, rho auto, Baxter's gripper and its
+    /// opening range, 0.03 m above the table, 5 rounds, seed 0.
+    pub fn course(metric: MetricKind) -> Self {
+        let gripper = ParallelGripper::baxter();
+        let p = *gripper.params();
+        Self {
+            metric,
+            sampler: SamplerKind::Pairs,
+            points: PointSource::Vertices,
+            samples: 1000,
+            pairs: 500,
+            top: 5,
+            orientations: 100,
+            collision: CollisionKind::Swept,
+            mu: 0.5,
+            gamma: 0.1,
+            facets: 8,
+            mass: 0.25,
+            rho: RhoChoice::Auto,
+            min_width: p.opening_min,
+            max_width: p.opening_max,
+            min_height: 0.03,
+            max_rounds: 5,
+            seed: 0,
+            gripper,
+        }
+    }
+}
+
+/// A gripper whose opening range covers `[min_width, max_width]` (m): Baxter's own when it
+/// does, otherwise Baxter's geometry with the range (and, if needed, the stroke) widened.
+/// Returns the gripper and whether it had to be widened.
+///
+/// # Errors
+/// A message when the bounds are not `0 <= min < max`, finite.
+pub fn gripper_for(min_width: f64, max_width: f64) -> Result<(ParallelGripper, bool), String> {
+    if !(min_width.is_finite()
+        && max_width.is_finite()
+        && min_width >= 0.0
+        && min_width < max_width)
+    {
+        return Err(format!(
+            "width bounds must be finite with 0 <= --min-width < --max-width, got [{min_width}, {max_width}] m"
+        ));
+    }
+    let baxter = ParallelGripper::baxter();
+    let p = *baxter.params();
+    if min_width >= p.opening_min && max_width <= p.opening_max {
+        return Ok((baxter, false));
+    }
+    let opening_min = min_width.min(p.opening_min);
+    let opening_max = max_width.max(p.opening_max);
+    let params = GripperParams {
+        opening_min,
+        opening_max,
+        stroke: p.stroke.max(opening_max - opening_min),
+        ..p
+    };
+    ParallelGripper::new(params)
+        .map(|g| (g, true))
+        .map_err(|e| format!("no gripper for widths [{min_width}, {max_width}] m: {e}"))
+}
+
+/// Why planning stopped.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum PlanStop {
+    /// `top` feasible grasps were found.
+    FoundTop,
+    /// The round limit was hit first.
+    RoundLimit,
+    /// The sampler could not produce new candidates (draw budget exhausted).
+    CandidatesExhausted,
+}
+
+impl PlanStop {
+    /// The JSON name.
+    pub fn name(self) -> &'static str {
+        match self {
+            PlanStop::FoundTop => "found_top",
+            PlanStop::RoundLimit => "round_limit",
+            PlanStop::CandidatesExhausted => "candidates_exhausted",
+        }
+    }
+}
+
+/// A returned grasp.
+#[derive(Debug, Clone)]
+pub struct PlannedGrasp {
+    /// The contacts (frame O, outward normals) and width.
+    pub candidate: CandidateGrasp,
+    /// Raw metric score.
+    pub score: f64,
+    /// Score relative to the best scored candidate (1 = best; see [`normalize`]).
+    pub normalized_score: f64,
+    /// First feasible roll index i (theta = 2 pi i / n).
+    pub roll_index: usize,
+    /// Its roll angle (rad).
+    pub theta: f64,
+    /// Grasp frame at that roll.
+    pub X_OG: Isometry3<f64>,
+    /// Round (0-based) in which the candidate was drawn.
+    pub round: usize,
+}
+
+/// What happened, in numbers.
+#[derive(Debug, Clone, Default)]
+pub struct PlanCounts {
+    /// Sample points drawn (pair sampler; 0 for antipodal).
+    pub sampled: usize,
+    /// Pair or ray draws made by the candidate sampler.
+    pub draws: usize,
+    /// Draws rejected by the height/width filter (and, antipodal, misses and cone test).
+    pub filtered: usize,
+    /// The rejections by reason.
+    pub rejected: Rejections,
+    /// Candidates dropped because an earlier round already had them.
+    pub duplicates: usize,
+    /// Candidates scored.
+    pub scored: usize,
+    /// Candidates whose metric failed (dropped).
+    pub score_errors: usize,
+    /// Grasps collision-checked.
+    pub collision_checked: usize,
+    /// Grasps with no feasible roll.
+    pub collision_rejected: usize,
+    /// Rounds run.
+    pub rounds: usize,
+}
+
+/// Wall time per stage (ms).
+#[derive(Debug, Clone, Copy, Default)]
+pub struct PlanTiming {
+    /// Point samples and candidate pairs.
+    pub sample: f64,
+    /// Metric scoring.
+    pub score: f64,
+    /// Collision checks (including building the object's BVH).
+    pub collision: f64,
+    /// The whole planning run.
+    pub planning: f64,
+}
+
+/// The planner's result.
+#[derive(Debug, Clone)]
+pub struct PlanResult {
+    /// Feasible grasps, best first (at most `top`).
+    pub grasps: Vec<PlannedGrasp>,
+    /// Why it stopped.
+    pub stop: PlanStop,
+    /// Counts.
+    pub counts: PlanCounts,
+    /// Timings.
+    pub timing: PlanTiming,
+    /// The rho used (m).
+    pub rho: f64,
+    /// The table height used (m, z in O).
+    pub table_z: f64,
+    /// Things the user should know (first metric error, ...).
+    pub warnings: Vec<String>,
+}
+
+/// Why planning could not run at all (bad input).
+#[derive(Debug, Clone, PartialEq)]
+pub struct PlanError(pub String);
+
+impl std::fmt::Display for PlanError {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(&self.0)
+    }
+}
+
+/// Progress reports from the planner (the CLI draws bars; benchmarks ignore them).
+pub trait Progress: Sync {
+    /// A new stage with `len` steps.
+    fn stage(&self, name: &'static str, len: u64);
+    /// `n` steps done.
+    fn inc(&self, n: u64);
+}
+
+/// Progress that goes nowhere (benchmarks and library callers).
+#[allow(dead_code)]
+pub struct NoProgress;
+
+impl Progress for NoProgress {
+    fn stage(&self, _name: &'static str, _len: u64) {}
+    fn inc(&self, _n: u64) {}
+}
+
+/// A seed for sub-task `k` of a run seeded with `seed` (splitmix64 of both).
+pub fn sub_seed(seed: u64, k: u64) -> u64 {
+    let mut z = seed
+        ^ k.wrapping_mul(0x9E37_79B9_7F4A_7C15)
+            .wrapping_add(0x632B_E59B_D9B4_E019);
+    z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
+    z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
+    z ^ (z >> 31)
+}
+
+/// Normalised scores: each score relative to the best one, so the best is 1. For higher-is-better
+/// metrics `s / best` (all 0 when the best is not positive); for the minimum friction
+/// coefficient `best / s` (0 for infinite, 1 where `s == best`).
+pub fn normalize(score: f64, best: f64, higher_is_better: bool) -> f64 {
+    if higher_is_better {
+        if best > 0.0 && best.is_finite() {
+            score / best
+        } else {
+            0.0
+        }
+    } else if score == best {
+        1.0
+    } else if score.is_finite() && score > 0.0 {
+        best / score
+    } else {
+        0.0
+    }
+}
+
+/// `a` ranks before `b`: better score first, ties by draw order.
+fn better(a: (f64, usize), b: (f64, usize), higher: bool) -> std::cmp::Ordering {
+    let by_score = if higher {
+        b.0.total_cmp(&a.0)
+    } else {
+        a.0.total_cmp(&b.0)
+    };
+    by_score.then(a.1.cmp(&b.1))
+}
+
+/// The wrench space of `mesh` for a rho choice: centre of mass from the mesh's mass properties.
+///
+/// # Errors
+/// A message when rho is not positive and finite.
+pub fn wrench_space(mesh: &MeshSurface, rho: RhoChoice) -> Result<WrenchSpace, PlanError> {
+    let p_OC = mesh.mass_properties().p_OC;
+    let value = match rho {
+        RhoChoice::Auto => friction_cone::Surface::max_distance_from(mesh, &p_OC),
+        RhoChoice::Value(v) => v,
+    };
+    WrenchSpace::new(p_OC, value).map_err(|e| PlanError(format!("rho: {e}")))
+}
+
+/// The contact model for the config.
+///
+/// # Errors
+/// A message naming the bad parameter.
+pub fn contact_model(mu: f64, facets: usize, gamma: f64) -> Result<ContactModel, PlanError> {
+    ContactModel::new(mu, facets, gamma)
+        .map_err(|e| PlanError(format!("contact model (--mu, --facets, --gamma): {e}")))
+}
+
+/// The candidate filter of the config.
+fn filter(cfg: &PlanConfig) -> CandidateFilter {
+    CandidateFilter::new(cfg.min_width, cfg.max_width).with_min_height(cfg.min_height)
+}
+
+fn key(c: &CandidateGrasp) -> [u64; 6] {
+    let a = c.contacts[0].p_OS.coords;
+    let b = c.contacts[1].p_OS.coords;
+    let ka = [a.x.to_bits(), a.y.to_bits(), a.z.to_bits()];
+    let kb = [b.x.to_bits(), b.y.to_bits(), b.z.to_bits()];
+    let (lo, hi) = if ka <= kb { (ka, kb) } else { (kb, ka) };
+    [lo[0], lo[1], lo[2], hi[0], hi[1], hi[2]]
+}
+
+fn ms(t: Instant) -> f64 {
+    t.elapsed().as_secs_f64() * 1e3
+}
+
+struct Scored {
+    candidate: CandidateGrasp,
+    score: f64,
+    round: usize,
+    /// `None` unchecked, `Some(None)` infeasible, `Some(Some((i, theta, X_OG)))` feasible.
+    feasible: Option<Option<(usize, f64, Isometry3<f64>)>>,
+}
+
+/// Runs the planner on `mesh`.
+///
+/// # Errors
+/// [`PlanError`] for parameters the crates refuse (bad mu, too few vertices, ...).
+pub fn plan(
+    mesh: &MeshSurface,
+    cfg: &PlanConfig,
+    progress: &dyn Progress,
+) -> Result<PlanResult, PlanError> {
+    let t_all = Instant::now();
+    validate(cfg)?;
+    let model = contact_model(cfg.mu, cfg.facets, cfg.gamma)?;
+    let space = wrench_space(mesh, cfg.rho)?;
+    let scorer = Scorer::new(cfg.metric, model, space, cfg.mass, sub_seed(cfg.seed, 2))
+        .map_err(|e| PlanError(format!("metric {}: {e}", cfg.metric.cli_name())))?;
+    let higher = cfg.metric.higher_is_better();
+    let mut timing = PlanTiming::default();
+    let mut counts = PlanCounts::default();
+    let mut warnings = Vec::new();
+
+    let t = Instant::now();
+    let samples = sample_points(mesh, cfg)?;
+    counts.sampled = samples.len();
+    timing.sample += ms(t);
+
+    let table_z = mesh.lowest_z();
+    let mut object: Option<ObjectGeometry> = None;
+    let mut pool: Vec<Scored> = Vec::new();
+    let mut seen: HashSet<[u64; 6]> = HashSet::new();
+    let mut stop = PlanStop::RoundLimit;
+    let mut first_error: Option<String> = None;
+
+    for round in 0..cfg.max_rounds {
+        counts.rounds = round + 1;
+        // Draw this round's candidates.
+        let t = Instant::now();
+        let drawn = draw_round(mesh, cfg, &samples, round)?;
+        counts.draws += drawn.draws;
+        let r = drawn.rejected;
+        let rej = &mut counts.rejected;
+        rej.too_low += r.too_low;
+        rej.width += r.width;
+        rej.repeated += r.repeated;
+        rej.missed += r.missed;
+        rej.outside_cone += r.outside_cone;
+        counts.filtered += r.too_low + r.width + r.repeated + r.missed + r.outside_cone;
+        let accepted = drawn.grasps.len();
+        let fresh: Vec<CandidateGrasp> = drawn
+            .grasps
+            .into_iter()
+            .filter(|c| seen.insert(key(c)))
+            .collect();
+        let exhausted = drawn.stop == StopReason::BudgetExhausted;
+        counts.duplicates += accepted - fresh.len();
+        timing.sample += ms(t);
+        if exhausted && round == 0 && fresh.is_empty() {
+            warnings.push(format!(
+                "no candidate passed the filter in {} draws (widths [{}, {}] m, {} m above the table)",
+                drawn.draws, cfg.min_width, cfg.max_width, cfg.min_height
+            ));
+        }
+
+        // Score them.
+        let t = Instant::now();
+        progress.stage("scoring", fresh.len() as u64);
+        let scores: Vec<Result<f64, String>> = fresh
+            .par_iter()
+            .map(|c| {
+                let s = scorer.score(c, mesh);
+                progress.inc(1);
+                s
+            })
+            .collect();
+        for (c, s) in fresh.into_iter().zip(scores) {
+            counts.scored += 1;
+            match s {
+                Ok(score) => pool.push(Scored {
+                    candidate: c,
+                    score,
+                    round,
+                    feasible: None,
+                }),
+                Err(e) => {
+                    counts.score_errors += 1;
+                    first_error.get_or_insert(e);
+                }
+            }
+        }
+        timing.score += ms(t);
+
+        // Rank the pool (rejected grasps excluded) and check the unchecked among the top.
+        let t = Instant::now();
+        let mut order: Vec<usize> = (0..pool.len())
+            .filter(|&i| !matches!(pool[i].feasible, Some(None)))
+            .collect();
+        order.sort_by(|&a, &b| better((pool[a].score, a), (pool[b].score, b), higher));
+        order.truncate(cfg.top);
+        let unchecked: Vec<usize> = order
+            .iter()
+            .copied()
+            .filter(|&i| pool[i].feasible.is_none())
+            .collect();
+        if !unchecked.is_empty() {
+            if object.is_none() {
+                object = Some(
+                    ObjectGeometry::from_triangles(mesh.vertices(), mesh.triangles())
+                        .map_err(|e| PlanError(format!("collision geometry: {e}")))?,
+                );
+            }
+            let object = object
+                .as_ref()
+                .ok_or_else(|| PlanError("no geometry".into()))?;
+            let checks = checks(object, cfg, table_z)?;
+            progress.stage("collision", unchecked.len() as u64);
+            let results: Vec<Option<(usize, f64, Isometry3<f64>)>> = unchecked
+                .par_iter()
+                .map(|&i| {
+                    let r = check(&pool[i].candidate, &cfg.gripper, &checks, cfg.orientations);
+                    progress.inc(1);
+                    r
+                })
+                .collect();
+            for (&i, r) in unchecked.iter().zip(results) {
+                counts.collision_checked += 1;
+                if r.is_none() {
+                    counts.collision_rejected += 1;
+                }
+                pool[i].feasible = Some(r);
+            }
+        }
+        timing.collision += ms(t);
+        let feasible = order
+            .iter()
+            .filter(|&&i| matches!(pool[i].feasible, Some(Some(_))))
+            .count();
+        if feasible >= cfg.top {
+            stop = PlanStop::FoundTop;
+            break;
+        }
+        if exhausted {
+            stop = PlanStop::CandidatesExhausted;
+            break;
+        }
+    }
+
+    if let Some(e) = first_error {
+        warnings.push(format!(
+            "{} of {} candidates could not be scored and were dropped; first error: {e}",
+            counts.score_errors, counts.scored
+        ));
+    }
+    let best = pool
+        .iter()
+        .map(|s| s.score)
+        .min_by(|&a, &b| better((a, 0), (b, 0), higher))
+        .unwrap_or(0.0);
+    let mut order: Vec<usize> = (0..pool.len())
+        .filter(|&i| matches!(pool[i].feasible, Some(Some(_))))
+        .collect();
+    order.sort_by(|&a, &b| better((pool[a].score, a), (pool[b].score, b), higher));
+    order.truncate(cfg.top);
+    let grasps = order
+        .into_iter()
+        .filter_map(|i| {
+            let s = &pool[i];
+            let (roll_index, theta, X_OG) = s.feasible.flatten()?;
+            Some(PlannedGrasp {
+                candidate: s.candidate,
+                score: s.score,
+                normalized_score: normalize(s.score, best, higher),
+                roll_index,
+                theta,
+                X_OG,
+                round: s.round,
+            })
+        })
+        .collect();
+    timing.planning = ms(t_all);
+    Ok(PlanResult {
+        grasps,
+        stop,
+        counts,
+        timing,
+        rho: space.rho(),
+        table_z,
+        warnings,
+    })
+}
+
+/// The N sample points of a run (empty for the antipodal sampler, which needs none).
+///
+/// # Errors
+/// [`PlanError`] when the mesh has fewer vertices than asked for.
+pub fn sample_points(
+    mesh: &MeshSurface,
+    cfg: &PlanConfig,
+) -> Result<Vec<SurfaceSample>, PlanError> {
+    Ok(match cfg.sampler {
+        SamplerKind::Pairs => match cfg.points {
+            PointSource::Vertices => sample_vertices(mesh, cfg.samples, sub_seed(cfg.seed, 1))
+                .map_err(|e| {
+                    PlanError(format!(
+                        "--samples {}: {e} (pass a smaller --samples or --points surface)",
+                        cfg.samples
+                    ))
+                })?,
+            PointSource::Surface => sample_surface(mesh, cfg.samples, sub_seed(cfg.seed, 1)),
+        },
+        SamplerKind::Antipodal => Vec::new(),
+    })
+}
+
+/// The candidates of round `round` (0-based): `cfg.pairs` of them unless the draw budget
+/// runs out (200 draws per pair for the pair sampler, 100 rays per candidate for antipodal).
+///
+/// # Errors
+/// [`PlanError`] when the sampler refuses its parameters.
+pub fn draw_round(
+    mesh: &MeshSurface,
+    cfg: &PlanConfig,
+    samples: &[SurfaceSample],
+    round: usize,
+) -> Result<Candidates, PlanError> {
+    let round_seed = sub_seed(cfg.seed, 100 + round as u64);
+    let filter = filter(cfg);
+    match cfg.sampler {
+        SamplerKind::Pairs => {
+            let settings = PairSampling {
+                filter,
+                target: cfg.pairs,
+                max_draws: cfg.pairs.saturating_mul(200),
+            };
+            sample_pairs(mesh, samples, &settings, round_seed)
+        }
+        SamplerKind::Antipodal => {
+            let settings = AntipodalSampling::new(filter, cfg.mu, cfg.pairs);
+            sample_antipodal(mesh, &settings, round_seed)
+        }
+    }
+    .map_err(|e| PlanError(format!("candidate sampling: {e}")))
+}
+
+fn validate(cfg: &PlanConfig) -> Result<(), PlanError> {
+    let bad = |m: String| Err(PlanError(m));
+    if cfg.samples < 2 && cfg.sampler == SamplerKind::Pairs {
+        return bad(format!("--samples must be >= 2, got {}", cfg.samples));
+    }
+    if cfg.pairs == 0 {
+        return bad("--pairs must be >= 1, got 0".into());
+    }
+    if cfg.top == 0 {
+        return bad("--top must be >= 1, got 0".into());
+    }
+    if cfg.orientations == 0 {
+        return bad("--orientations must be >= 1, got 0".into());
+    }
+    if cfg.max_rounds == 0 {
+        return bad("--max-rounds must be >= 1, got 0".into());
+    }
+    if !(cfg.min_height.is_finite() && cfg.min_height >= 0.0) {
+        return bad(format!(
+            "--min-height must be finite and >= 0 (m), got {}",
+            cfg.min_height
+        ));
+    }
+    if !(cfg.mass.is_finite() && cfg.mass > 0.0) {
+        return bad(format!(
+            "--mass must be positive and finite (kg), got {}",
+            cfg.mass
+        ));
+    }
+    if let RhoChoice::Value(v) = cfg.rho
+        && !(v.is_finite() && v > 0.0)
+    {
+        return bad(format!(
+            "--rho must be positive and finite (m) or auto, got {v}"
+        ));
+    }
+    let p = cfg.gripper.params();
+    if !(cfg.min_width >= p.opening_min && cfg.max_width <= p.opening_max) {
+        return bad(format!(
+            "width bounds [{}, {}] m exceed the gripper's opening range [{}, {}] m",
+            cfg.min_width, cfg.max_width, p.opening_min, p.opening_max
+        ));
+    }
+    Ok(())
+}
+
+/// The collision checks of the config, with the table at `table_z` for the complete check.
+///
+/// # Errors
+/// A message when gripper-collision refuses a parameter.
+pub fn checks<'a>(
+    object: &'a ObjectGeometry,
+    cfg: &PlanConfig,
+    table_z: f64,
+) -> Result<Checks<'a>, PlanError> {
+    let base = match cfg.collision {
+        CollisionKind::Segments => Checks::segments(object),
+        CollisionKind::Swept => Checks::complete(object)
+            .with_table(TablePlane::Height(table_z))
+            .map_err(|e| PlanError(format!("table: {e}")))?,
+    };
+    base.with_roll_count(cfg.orientations)
+        .map_err(|e| PlanError(format!("--orientations: {e}")))
+}
+
+/// First feasible roll of a candidate: index, angle (rad) and `X_OG`.
+pub fn check(
+    candidate: &CandidateGrasp,
+    gripper: &ParallelGripper,
+    checks: &Checks<'_>,
+    n: usize,
+) -> Option<(usize, f64, Isometry3<f64>)> {
+    let grasp =
+        gripper_collision::Grasp::new(candidate.contacts[0].p_OS, candidate.contacts[1].p_OS)
+            .ok()?;
+    let (theta, X_OG) = first_feasible(&grasp, gripper, checks)?;
+    let i = (theta * n as f64 / std::f64::consts::TAU).round() as usize;
+    Some((i, theta, X_OG))
+}

@@ -1,0 +1,673 @@
+//! End-to-end tests of `baxter-grasp plan`, `score` and `compare` on procedural shapes and
+//! on the real meshes in `../shared/fixtures`.
+//!
+//! Every returned grasp is re-checked here with the library crates themselves: contacts on the
+//! surface, width within bounds, both contacts 0.03 m above the table, the complete collision
+//! check passing at the reported roll angle, and scores sorted.
+
+use std::path::{Path, PathBuf};
+use std::process::Command;
+
+use gripper_collision::{Checks, Grasp, ObjectGeometry, ParallelGripper, TablePlane, check_roll};
+use mesh_sampling::{LoadOptions, MeshSurface, RawMesh, RepairOptions, shapes};
+use nalgebra::{Matrix4, Point3, Vector3};
+use serde_json::Value;
+
+const BIN: &str = env!("CARGO_BIN_EXE_baxter-grasp");
+const FIXTURES: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/../../shared/fixtures");
+
+fn fixture(rel: &str) -> PathBuf {
+    Path::new(FIXTURES).join(rel)
+}
+
+struct Run {
+    code: i32,
+    stdout: String,
+    stderr: String,
+}
+
+fn run(args: &[&str]) -> Run {
+    let out = Command::new(BIN)
+        .args(args)
+        .output()
+        .expect("run baxter-grasp");
+    Run {
+        code: out.status.code().unwrap_or(-1),
+        stdout: String::from_utf8_lossy(&out.stdout).into_owned(),
+        stderr: String::from_utf8_lossy(&out.stderr).into_owned(),
+    }
+}
+
+fn tmp(name: &str) -> PathBuf {
+    let dir = std::env::temp_dir().join(format!("baxter-grasp-plan-tests-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    dir.join(name)
+}
+
+/// Writes a procedural mesh as OBJ (the CLI reads files).
+fn write_obj(raw: &RawMesh, name: &str) -> PathBuf {
+    let mut s = String::new();
+    for p in &raw.positions {
+        s.push_str(&format!("v {} {} {}\n", p.x, p.y, p.z));
+    }
+    for t in &raw.triangles {
+        s.push_str(&format!("f {} {} {}\n", t[0] + 1, t[1] + 1, t[2] + 1));
+    }
+    let path = tmp(name);
+    std::fs::write(&path, s).unwrap();
+    path
+}
+
+fn plan_json(mesh: &Path, extra: &[&str]) -> (Run, Value) {
+    let mesh = mesh.to_str().unwrap();
+    let mut args = vec!["plan", "--mesh", mesh, "--json", "-", "--quiet"];
+    args.extend_from_slice(extra);
+    let r = run(&args);
+    assert!(
+        r.code == 0 || r.code == 3,
+        "plan {mesh} {extra:?} exited {}: {}",
+        r.code,
+        r.stderr
+    );
+    let v: Value = serde_json::from_str(&r.stdout)
+        .unwrap_or_else(|e| panic!("plan {mesh}: bad JSON ({e}): {}", r.stdout));
+    (r, v)
+}
+
+fn f(v: &Value) -> f64 {
+    v.as_f64().unwrap_or_else(|| panic!("not a number: {v}"))
+}
+
+fn p3(v: &Value) -> Point3<f64> {
+    Point3::new(f(&v[0]), f(&v[1]), f(&v[2]))
+}
+
+/// Checks every invariant of a `plan` result against the mesh it came from; returns the number
+/// of grasps.
+fn check_plan(mesh_path: &Path, scale: f64, json: &Value) -> usize {
+    let mesh = MeshSurface::load(
+        mesh_path,
+        &LoadOptions::new().with_scale(scale),
+        &RepairOptions::default(),
+    )
+    .unwrap();
+    let params = &json["params"];
+    let (w_min, w_max) = (f(&params["min_width"]), f(&params["max_width"]));
+    let n = params["orientations"].as_u64().unwrap() as usize;
+    let table = mesh.lowest_z();
+    assert!((f(&params["table_z"]) - table).abs() < 1e-12);
+    assert!(f(&params["rho"]) > 0.0);
+    let higher = params["metric"] != "min-friction";
+    let object = ObjectGeometry::from_triangles(mesh.vertices(), mesh.triangles()).unwrap();
+    let gp = &params["gripper"];
+    let mut gparams = *ParallelGripper::baxter().params();
+    gparams.opening_min = f(&gp["opening_min"]);
+    gparams.opening_max = f(&gp["opening_max"]);
+    gparams.stroke = f(&gp["stroke"]);
+    let gripper = ParallelGripper::new(gparams).unwrap();
+    let checks = Checks::complete(&object)
+        .with_table(TablePlane::Height(table))
+        .unwrap()
+        .with_roll_count(n)
+        .unwrap();
+    let grasps = json["grasps"].as_array().unwrap();
+    let mut last: Option<f64> = None;
+    for (i, g) in grasps.iter().enumerate() {
+        let c = [p3(&g["contacts"][0]), p3(&g["contacts"][1])];
+        for (k, p) in c.iter().enumerate() {
+            let d = mesh.project_point(p).unwrap().distance();
+            assert!(d <= 1e-6, "grasp {i} contact {k} is {d} m off the surface");
+            assert!(
+                p.z >= table + 0.03 - 1e-12,
+                "grasp {i} contact {k} at z {} is below table {table} + 0.03",
+                p.z
+            );
+            let n_out: Vector3<f64> = p3(&g["normals"][k]).coords;
+            assert!((n_out.norm() - 1.0).abs() < 1e-9);
+            // Outward: a step along the normal leaves the solid.
+            if mesh.is_closed() {
+                let out = p + n_out * 1e-4;
+                let sd = mesh.project_point(&out).unwrap().signed_distance;
+                assert!(sd > 0.0, "grasp {i} normal {k} points inward ({sd})");
+            }
+        }
+        let width = f(&g["width"]);
+        assert!((width - (c[1] - c[0]).norm()).abs() < 1e-12);
+        assert!(
+            (w_min..=w_max).contains(&width),
+            "grasp {i} width {width} outside [{w_min}, {w_max}]"
+        );
+        let roll = g["roll_index"].as_u64().unwrap() as usize;
+        assert!(roll < n);
+        let theta = std::f64::consts::TAU * roll as f64 / n as f64;
+        assert!((f(&g["roll_angle"]) - theta).abs() < 1e-12);
+        let grasp = Grasp::new(c[0], c[1]).unwrap();
+        // The complete check for swept plans; the course's segments (no table) otherwise.
+        let report = if params["collision"] == "swept" {
+            check_roll(&grasp, &gripper, &checks, theta)
+        } else {
+            let seg = Checks::segments(&object).with_roll_count(n).unwrap();
+            check_roll(&grasp, &gripper, &seg, theta)
+        };
+        assert!(
+            report.is_feasible(),
+            "grasp {i} collides at roll {roll}: {:?}",
+            report.collisions
+        );
+        let X = Matrix4::from_fn(|r, col| f(&g["X_OG"][r][col]));
+        assert!((X - report.X_OG.to_homogeneous()).norm() < 1e-12);
+        let s = f(&g["score"]);
+        let ns = f(&g["normalized_score"]);
+        assert!((0.0..=1.0 + 1e-12).contains(&ns), "normalised {ns}");
+        if let Some(prev) = last {
+            if higher {
+                assert!(s <= prev, "scores not sorted: {prev} then {s}");
+            } else {
+                assert!(s >= prev, "scores not sorted: {prev} then {s}");
+            }
+        }
+        last = Some(s);
+    }
+    let c = &json["counts"];
+    assert_eq!(c["feasible"].as_u64().unwrap() as usize, grasps.len());
+    assert!(c["scored"].as_u64().unwrap() >= grasps.len() as u64);
+    grasps.len()
+}
+
+#[test]
+fn plan_pawn_fixture_with_defaults() {
+    let pawn = fixture("course/pawn.obj");
+    let (r, json) = plan_json(&pawn, &[]);
+    assert_eq!(r.code, 0, "{}", r.stderr);
+    let n = check_plan(&pawn, 1.0, &json);
+    assert!(n >= 1);
+    // The complete check rejects most top candidates of the pawn: either 5 are found or the
+    // round limit is reported.
+    if n < 5 {
+        assert_eq!(json["stop"], "round_limit");
+        assert!(
+            json["message"]
+                .as_str()
+                .unwrap()
+                .contains("round limit hit")
+        );
+    }
+    let p = &json["params"];
+    assert_eq!(p["metric"], "robust-force-closure");
+    assert_eq!(p["samples"], 1000);
+    assert_eq!(p["pairs"], 500);
+    assert_eq!(p["orientations"], 100);
+    assert_eq!(p["collision"], "swept");
+    assert_eq!(p["min_width"], 0.01);
+    assert_eq!(p["max_width"], 0.04);
+    assert_eq!(p["gripper"]["model"], "baxter-electric-narrow");
+    assert_eq!(json["counts"]["sampled"], 1000);
+    assert!(json["mesh_report"]["flipped"].as_bool().unwrap());
+    assert!(f(&json["grasps"][0]["score"]) > 0.0);
+    for stage in ["load", "sample", "score", "collision", "planning", "total"] {
+        assert!(f(&json["timing_ms"][stage]) >= 0.0);
+    }
+}
+
+#[test]
+fn plan_procedural_shapes_with_every_sampler_and_metric() {
+    let pawn = write_obj(&shapes::pawn(0.15, 32).unwrap(), "pawn.obj");
+    let cyl = write_obj(&shapes::cylinder(0.015, 0.12, 32).unwrap(), "cylinder.obj");
+    let bar = write_obj(
+        &shapes::cuboid(Vector3::new(0.03, 0.025, 0.12)).unwrap(),
+        "bar.obj",
+    );
+    let cases: [(&PathBuf, &[&str]); 7] = [
+        (&pawn, &["--samples", "300", "--pairs", "150"]),
+        (
+            &pawn,
+            &[
+                "--points",
+                "surface",
+                "--samples",
+                "400",
+                "--pairs",
+                "100",
+                "--metric",
+                "ferrari-canny",
+            ],
+        ),
+        (
+            &cyl,
+            &[
+                "--sampler",
+                "antipodal",
+                "--pairs",
+                "100",
+                "--metric",
+                "exact-epsilon",
+            ],
+        ),
+        (
+            &cyl,
+            &[
+                "--points",
+                "surface",
+                "--samples",
+                "300",
+                "--pairs",
+                "100",
+                "--metric",
+                "gravity",
+            ],
+        ),
+        (
+            &bar,
+            &[
+                "--points",
+                "surface",
+                "--samples",
+                "300",
+                "--pairs",
+                "100",
+                "--metric",
+                "force-closure",
+            ],
+        ),
+        (
+            &bar,
+            &[
+                "--sampler",
+                "antipodal",
+                "--pairs",
+                "60",
+                "--metric",
+                "min-friction",
+                "--top",
+                "3",
+            ],
+        ),
+        (
+            &pawn,
+            &[
+                "--samples",
+                "300",
+                "--pairs",
+                "100",
+                "--collision",
+                "segments",
+                "--orientations",
+                "36",
+            ],
+        ),
+    ];
+    for (mesh, extra) in cases {
+        let (r, json) = plan_json(mesh, extra);
+        assert_eq!(r.code, 0, "{extra:?}: {}", r.stderr);
+        let n = check_plan(mesh, 1.0, &json);
+        assert!(n >= 1, "{extra:?}");
+        if extra.contains(&"antipodal") {
+            assert_eq!(json["counts"]["sampled"], 0);
+        }
+    }
+}
+
+#[test]
+fn same_seed_gives_byte_identical_json_and_another_seed_does_not() {
+    let pawn = write_obj(&shapes::pawn(0.15, 32).unwrap(), "pawn-seed.obj");
+    let m = pawn.to_str().unwrap();
+    let args = |seed: &'static str| {
+        vec![
+            "plan",
+            "--mesh",
+            m,
+            "--samples",
+            "300",
+            "--pairs",
+            "100",
+            "--seed",
+            seed,
+            "--json",
+            "-",
+            "--quiet",
+            "--no-timing",
+        ]
+    };
+    let a = run(&args("7"));
+    let b = run(&args("7"));
+    let c = run(&args("8"));
+    assert_eq!(a.code, 0, "{}", a.stderr);
+    assert!(!a.stdout.contains("timing_ms"));
+    assert_eq!(a.stdout, b.stdout);
+    assert_ne!(a.stdout, c.stdout);
+    // With timing the rest is still identical.
+    let strip = |s: &str| {
+        let mut v: Value = serde_json::from_str(s).unwrap();
+        v.as_object_mut().unwrap().remove("timing_ms");
+        v
+    };
+    let mut with = args("7");
+    with.pop();
+    let d = run(&with);
+    assert_eq!(strip(&d.stdout), strip(&a.stdout));
+}
+
+#[test]
+fn bad_files_and_flags_exit_2_naming_the_problem() {
+    let pawn = fixture("course/pawn.obj");
+    let p = pawn.to_str().unwrap();
+    let txt = tmp("mesh.txt");
+    std::fs::write(&txt, "hello").unwrap();
+    let garbage = tmp("garbage.obj");
+    std::fs::write(&garbage, "v 0 0 0\nv 1 0 0\nf 1 2 x\n").unwrap();
+    let cases: [(&[&str], &str); 16] = [
+        (&["plan", "--mesh", "/nonexistent/pawn.obj"], "not found"),
+        (
+            &["plan", "--mesh", txt.to_str().unwrap()],
+            "unsupported mesh format",
+        ),
+        (
+            &["plan", "--mesh", garbage.to_str().unwrap()],
+            "garbage.obj",
+        ),
+        (&["plan", "--mesh", p, "--mu", "-0.3"], "mu"),
+        (&["plan", "--mesh", p, "--metric", "best"], "--metric"),
+        (
+            &[
+                "plan",
+                "--mesh",
+                p,
+                "--min-width",
+                "0.05",
+                "--max-width",
+                "0.02",
+            ],
+            "--min-width",
+        ),
+        (&["plan", "--mesh", p, "--samples", "100000"], "--samples"),
+        (&["plan", "--mesh", p, "--rho", "-1"], "--rho"),
+        (&["plan", "--mesh", p, "--scale", "0"], "scale"),
+        (&["plan", "--mesh", p, "--facets", "2"], "facets"),
+        (&["plan", "--mesh", p, "--top", "0"], "--top"),
+        (&["plan", "--mesh", p, "--mass", "0"], "--mass"),
+        (&["plan"], "--mesh"),
+        (
+            &["score", "--mesh", p, "--grasps", "/nonexistent.json"],
+            "--grasps",
+        ),
+        (
+            &["score", "--mesh", p, "--grasps", txt.to_str().unwrap()],
+            "expected",
+        ),
+        (&["compare", "--mesh", "/nonexistent/pawn.obj"], "not found"),
+    ];
+    for (args, needle) in cases {
+        let r = run(args);
+        assert_eq!(r.code, 2, "{args:?}: exit {} stderr {}", r.code, r.stderr);
+        assert!(
+            r.stderr.to_lowercase().contains(&needle.to_lowercase()),
+            "{args:?}: message does not name {needle:?}: {}",
+            r.stderr
+        );
+    }
+}
+
+#[test]
+fn every_fixture_mesh_is_planned_or_refused_with_a_reason() {
+    let files = [
+        ("course/pawn.obj", 1.0),
+        ("course/nozzle.obj", 1.0),
+        ("course/gearbox.obj", 1.0),
+        ("ycb/004_sugar_box.obj", 1.0),
+        ("ycb/006_mustard_bottle.obj", 1.0),
+        ("trimesh/fuze.obj", 1.0),
+        ("trimesh/rabbit.obj", 1.0),
+        ("trimesh/featuretype.STL", 0.0254),
+        ("trimesh/angle_block.STL", 0.0254),
+        ("trimesh/idler_riser.STL", 0.0254),
+        ("trimesh/busted.STL", 1.0),
+        ("trimesh/soup.stl", 1.0),
+        ("trimesh/teapot.stl", 1.0),
+    ];
+    let mut planned = 0;
+    for (rel, scale) in files {
+        let path = fixture(rel);
+        let s = scale.to_string();
+        let r = run(&[
+            "plan",
+            "--mesh",
+            path.to_str().unwrap(),
+            "--scale",
+            &s,
+            "--points",
+            "surface",
+            "--samples",
+            "300",
+            "--pairs",
+            "60",
+            "--max-rounds",
+            "2",
+            "--json",
+            "-",
+            "--quiet",
+        ]);
+        assert_ne!(r.code, 101, "{rel} panicked: {}", r.stderr);
+        match r.code {
+            0 => {
+                let json: Value = serde_json::from_str(&r.stdout).unwrap();
+                assert!(check_plan(&path, scale, &json) >= 1, "{rel}");
+                planned += 1;
+            }
+            2 | 3 => assert!(
+                r.stderr.contains("error:"),
+                "{rel}: no reason: {}",
+                r.stderr
+            ),
+            c => panic!("{rel}: exit {c}: {}", r.stderr),
+        }
+    }
+    assert!(planned >= 3, "only {planned} fixtures planned");
+}
+
+#[test]
+fn score_reads_plan_output_and_emits_wrenches() {
+    let pawn = write_obj(&shapes::pawn(0.15, 32).unwrap(), "pawn-score.obj");
+    let m = pawn.to_str().unwrap();
+    let planned = tmp("planned.json");
+    let r = run(&[
+        "plan",
+        "--mesh",
+        m,
+        "--samples",
+        "300",
+        "--pairs",
+        "100",
+        "--json",
+        planned.to_str().unwrap(),
+        "--quiet",
+    ]);
+    assert_eq!(r.code, 0, "{}", r.stderr);
+    let plan: Value = serde_json::from_str(&std::fs::read_to_string(&planned).unwrap()).unwrap();
+    let r = run(&[
+        "score",
+        "--mesh",
+        m,
+        "--grasps",
+        planned.to_str().unwrap(),
+        "--emit-wrenches",
+        "--json",
+        "-",
+        "--quiet",
+    ]);
+    assert_eq!(r.code, 0, "{}", r.stderr);
+    let scored: Value = serde_json::from_str(&r.stdout).unwrap();
+    let grasps = scored["grasps"].as_array().unwrap();
+    assert_eq!(grasps.len(), plan["grasps"].as_array().unwrap().len());
+    assert_eq!(scored["params"]["rho"], plan["params"]["rho"]);
+    for (g, p) in grasps.iter().zip(plan["grasps"].as_array().unwrap()) {
+        for k in 0..2 {
+            assert!(f(&g["projection_distance"][k]) < 1e-9);
+            assert!((p3(&g["contacts"][k]) - p3(&p["contacts"][k])).norm() < 1e-9);
+        }
+        for name in [
+            "force_closure",
+            "force_closure_span",
+            "force_closure_qp",
+            "min_friction",
+            "gravity_resistance",
+            "gravity_margin",
+            "ferrari_canny",
+            "epsilon",
+            "epsilon_linf",
+            "robust_force_closure",
+        ] {
+            assert!(g["scores"].get(name).is_some(), "missing {name}");
+        }
+        // mu 0.5, 8 facets, gamma 0.1: 2 contacts x 8 edges x 2 torsion signs.
+        let rows = g["wrench_generators"].as_array().unwrap();
+        assert_eq!(rows.len(), 6);
+        assert!(rows.iter().all(|r| r.as_array().unwrap().len() == 32));
+        assert_eq!(g["rho"], plan["params"]["rho"]);
+        // The force line test is a 0/1 indicator.
+        let fc = f(&g["scores"]["force_closure"]);
+        assert!(fc == 0.0 || fc == 1.0);
+    }
+    // Points off the surface are projected, and the distance is reported.
+    let off = tmp("off.json");
+    std::fs::write(
+        &off,
+        r#"{"grasps":[{"contacts":[[0.2,0.0,0.1],[-0.2,0.0,0.1]]}]}"#,
+    )
+    .unwrap();
+    let r = run(&[
+        "score",
+        "--mesh",
+        m,
+        "--grasps",
+        off.to_str().unwrap(),
+        "--json",
+        "-",
+        "--quiet",
+    ]);
+    assert_eq!(r.code, 0, "{}", r.stderr);
+    let v: Value = serde_json::from_str(&r.stdout).unwrap();
+    assert!(f(&v["grasps"][0]["projection_distance"][0]) > 0.1);
+    assert!(v["grasps"][0].get("wrench_generators").is_none());
+    let one = tmp("one.json");
+    std::fs::write(&one, r#"{"grasps":[{"contacts":[[0.2,0.0,0.1]]}]}"#).unwrap();
+    let r = run(&["score", "--mesh", m, "--grasps", one.to_str().unwrap()]);
+    assert_eq!(r.code, 2);
+    assert!(r.stderr.contains("expected 2"), "{}", r.stderr);
+}
+
+#[test]
+fn compare_table_and_rank_correlations() {
+    let pawn = write_obj(&shapes::pawn(0.15, 32).unwrap(), "pawn-compare.obj");
+    let r = run(&[
+        "compare",
+        "--mesh",
+        pawn.to_str().unwrap(),
+        "--samples",
+        "300",
+        "--pairs",
+        "80",
+        "--top",
+        "3",
+        "--json",
+        "-",
+    ]);
+    assert_eq!(r.code, 0, "{}", r.stderr);
+    let v: Value = serde_json::from_str(&r.stdout).unwrap();
+    let table = v["table"].as_array().unwrap();
+    assert!(!table.is_empty());
+    for row in table {
+        assert_eq!(row["object"], "pawn-compare");
+        let t = row["trial"].as_u64().unwrap();
+        assert!((1..=3).contains(&t));
+        // The selecting metric's own column repeats the score.
+        let m = row["metric"].as_str().unwrap();
+        let own = &row["scores"][m];
+        if !own.is_null() {
+            assert!((f(own) - f(&row["score"])).abs() < 1e-12, "{m}");
+        }
+    }
+    let a = &v["agreement"];
+    assert_eq!(a["metrics"].as_array().unwrap().len(), 6);
+    let rho = a["spearman"].as_array().unwrap();
+    for (i, row) in rho.iter().enumerate() {
+        let d = &row[i];
+        assert!(d.is_null() || (f(d) - 1.0).abs() < 1e-12);
+        for (j, x) in row.as_array().unwrap().iter().enumerate() {
+            assert_eq!(x, &rho[j][i]);
+            if !x.is_null() {
+                assert!((-1.0..=1.0 + 1e-12).contains(&f(x)));
+            }
+        }
+    }
+    // Force closure (line test) and minimum friction agree in direction: every line-test
+    // grasp needs mu_min < 0.5, every other one more.
+    let idx = |n: &str| {
+        a["metrics"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .position(|x| x == n)
+            .unwrap()
+    };
+    let fc_mu = f(&rho[idx("force-closure")][idx("min-friction")]);
+    assert!(fc_mu > 0.0, "{fc_mu}");
+    // The human summary is a table like the course's.
+    assert!(r.stderr.contains("object") && r.stderr.contains("trial"));
+}
+
+#[test]
+fn svg_picture_is_written() {
+    let pawn = write_obj(&shapes::pawn(0.15, 24).unwrap(), "pawn-svg.obj");
+    let svg = tmp("plan.svg");
+    let r = run(&[
+        "plan",
+        "--mesh",
+        pawn.to_str().unwrap(),
+        "--samples",
+        "200",
+        "--pairs",
+        "80",
+        "--top",
+        "2",
+        "--svg",
+        svg.to_str().unwrap(),
+        "--quiet",
+    ]);
+    assert_eq!(r.code, 0, "{}", r.stderr);
+    let s = std::fs::read_to_string(&svg).unwrap();
+    assert!(s.starts_with("<svg"));
+    assert!(s.trim_end().ends_with("</svg>"));
+    // Mesh triangles, two gripper fingers and a palm per view, two contacts per view.
+    assert!(s.matches("<polygon").count() > 100);
+    assert_eq!(s.matches("<circle").count(), 2 * 2 * 2);
+    assert!(s.contains("side") && s.contains("top view"));
+}
+
+#[test]
+fn human_summary_goes_to_stdout_without_json() {
+    let pawn = write_obj(&shapes::pawn(0.15, 24).unwrap(), "pawn-summary.obj");
+    let r = run(&[
+        "plan",
+        "--mesh",
+        pawn.to_str().unwrap(),
+        "--samples",
+        "200",
+        "--pairs",
+        "80",
+    ]);
+    assert_eq!(r.code, 0, "{}", r.stderr);
+    assert!(r.stdout.contains("feasible grasps"), "{}", r.stdout);
+    assert!(r.stdout.contains("#1 score"));
+    let q = run(&[
+        "plan",
+        "--mesh",
+        pawn.to_str().unwrap(),
+        "--samples",
+        "200",
+        "--pairs",
+        "80",
+        "--quiet",
+    ]);
+    assert_eq!(q.code, 0);
+    assert!(q.stdout.is_empty() && q.stderr.is_empty());
+}

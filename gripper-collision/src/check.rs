@@ -1,0 +1,575 @@
+//! The checks: the course's segment check and the complete swept-box check, per roll angle.
+
+use nalgebra::{Isometry3, Point3, Unit, Vector3};
+use parry3d_f64::math::Vector;
+use parry3d_f64::query::{Ray, RayCast};
+use parry3d_f64::shape::Cuboid;
+
+use crate::convert::{point_from_glam, point_to_glam, pose_to_glam, vec_to_glam};
+use crate::error::GripperCollisionError;
+use crate::grasp::{Grasp, roll_angles, unit_up};
+use crate::gripper::ParallelGripper;
+use crate::object::ObjectGeometry;
+use crate::report::{Collision, GraspReport, Obstacle, Part, RollReport, Stage};
+use crate::sweep::{SweptBox, first_hit};
+
+/// How far a part may dip below the table plane before it counts as below it (m): only
+/// rounding, so a fingertip resting exactly on the table is not a collision.
+pub const TABLE_TOLERANCE: f64 = 1e-9;
+
+/// Which collision model to run.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+pub enum Method {
+    /// The course check: 5 segments cast back along the approach.
+    Segments,
+    /// Closed-pose boxes, approach sweep and closing sweep (exact f64 times of impact).
+    Complete,
+}
+
+/// The table: the plane `up . p = height` in O; anything of the gripper below it collides.
+#[derive(Debug, Clone, Copy, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+pub enum TablePlane {
+    /// No table.
+    None,
+    /// At the object's lowest point along `up` (it rests on the table).
+    LowestPoint,
+    /// At this height along `up` (m).
+    Height(f64),
+}
+
+/// What to check a grasp against, and how.
+///
+/// ```
+/// use gripper_collision::{Checks, Method, ObjectGeometry, TablePlane};
+/// use nalgebra::Point3;
+/// let v = [Point3::new(0.0, 0.0, 0.0), Point3::new(1.0, 0.0, 0.0), Point3::new(0.0, 1.0, 0.0)];
+/// let object = ObjectGeometry::from_triangles(&v, &[[0, 1, 2]])?;
+/// let checks = Checks::complete(&object).with_roll_count(36)?;
+/// assert_eq!(checks.method(), Method::Complete);
+/// assert_eq!(checks.table(), TablePlane::LowestPoint);
+/// assert_eq!(checks.roll_count(), 36);
+/// # Ok::<(), gripper_collision::GripperCollisionError>(())
+/// ```
+#[derive(Debug, Clone, Copy)]
+pub struct Checks<'a> {
+    object: &'a ObjectGeometry,
+    method: Method,
+    up_O: Unit<Vector3<f64>>,
+    table: TablePlane,
+    roll_count: usize,
+    pre_grasp_distance: f64,
+    segment_length: f64,
+}
+
+/// Default number of roll angles (the course's n = 100).
+pub const DEFAULT_ROLL_COUNT: usize = 100;
+/// Default pre-grasp distance (m): the course's "20 cm behind the grasp".
+pub const DEFAULT_PRE_GRASP_DISTANCE: f64 = 0.2;
+
+impl<'a> Checks<'a> {
+    /// The course check: 5 segments of 0.2 m (the course's pre-grasp distance), n = 100
+    /// rolls, up = +z of O, and no table (the course never checked it).
+    pub fn segments(object: &'a ObjectGeometry) -> Self {
+        Self {
+            object,
+            method: Method::Segments,
+            up_O: Vector3::z_axis(),
+            table: TablePlane::None,
+            roll_count: DEFAULT_ROLL_COUNT,
+            pre_grasp_distance: DEFAULT_PRE_GRASP_DISTANCE,
+            segment_length: DEFAULT_PRE_GRASP_DISTANCE,
+        }
+    }
+
+    /// The complete check: closed pose, approach from 0.2 m and closing, n = 100 rolls,
+    /// up = +z of O, the table at the object's lowest point.
+    pub fn complete(object: &'a ObjectGeometry) -> Self {
+        Self {
+            method: Method::Complete,
+            table: TablePlane::LowestPoint,
+            ..Self::segments(object)
+        }
+    }
+
+    /// Use another table.
+    ///
+    /// # Errors
+    /// [`GripperCollisionError::NonFiniteTableHeight`] for a NaN or infinite height.
+    pub fn with_table(self, table: TablePlane) -> Result<Self, GripperCollisionError> {
+        if let TablePlane::Height(h) = table
+            && !h.is_finite()
+        {
+            return Err(GripperCollisionError::NonFiniteTableHeight { value: h });
+        }
+        Ok(Self { table, ..self })
+    }
+
+    /// Use another up direction (frame O; need not be unit): it defines "above" for
+    /// theta = 0 and the table normal.
+    ///
+    /// # Errors
+    /// [`GripperCollisionError::InvalidUp`] for a zero or non-finite vector.
+    pub fn with_up(self, up_O: Vector3<f64>) -> Result<Self, GripperCollisionError> {
+        Ok(Self {
+            up_O: unit_up(up_O)?,
+            ..self
+        })
+    }
+
+    /// Use `n` roll angles theta_i = 2 pi i / n.
+    ///
+    /// # Errors
+    /// [`GripperCollisionError::ZeroRollCount`] for `n = 0`.
+    pub fn with_roll_count(self, n: usize) -> Result<Self, GripperCollisionError> {
+        if n == 0 {
+            return Err(GripperCollisionError::ZeroRollCount);
+        }
+        Ok(Self {
+            roll_count: n,
+            ..self
+        })
+    }
+
+    /// Start the approach this far behind the grasp pose (m, along -z of G).
+    ///
+    /// # Errors
+    /// [`GripperCollisionError::NegativeLength`] unless finite and >= 0.
+    pub fn with_pre_grasp_distance(self, d: f64) -> Result<Self, GripperCollisionError> {
+        if !(d.is_finite() && d >= 0.0) {
+            return Err(GripperCollisionError::NegativeLength {
+                name: "pre_grasp_distance",
+                value: d,
+            });
+        }
+        Ok(Self {
+            pre_grasp_distance: d,
+            ..self
+        })
+    }
+
+    /// Cast the course segments this far (m).
+    ///
+    /// # Errors
+    /// [`GripperCollisionError::NonPositiveLength`] unless finite and > 0.
+    pub fn with_segment_length(self, l: f64) -> Result<Self, GripperCollisionError> {
+        if !(l.is_finite() && l > 0.0) {
+            return Err(GripperCollisionError::NonPositiveLength {
+                name: "segment_length",
+                value: l,
+            });
+        }
+        Ok(Self {
+            segment_length: l,
+            ..self
+        })
+    }
+
+    /// Use another collision model (keeping every other setting).
+    pub fn with_method(self, method: Method) -> Self {
+        Self { method, ..self }
+    }
+
+    /// The collision model.
+    pub fn method(&self) -> Method {
+        self.method
+    }
+
+    /// The table.
+    pub fn table(&self) -> TablePlane {
+        self.table
+    }
+
+    /// The up direction (unit, frame O).
+    pub fn up_O(&self) -> Unit<Vector3<f64>> {
+        self.up_O
+    }
+
+    /// The number of roll angles.
+    pub fn roll_count(&self) -> usize {
+        self.roll_count
+    }
+
+    /// The pre-grasp distance (m).
+    pub fn pre_grasp_distance(&self) -> f64 {
+        self.pre_grasp_distance
+    }
+
+    /// The segment length (m).
+    pub fn segment_length(&self) -> f64 {
+        self.segment_length
+    }
+
+    /// The table height along up (m), if there is a table.
+    pub fn table_height(&self) -> Option<f64> {
+        match self.table {
+            TablePlane::None => None,
+            TablePlane::LowestPoint => Some(self.object.lowest_height(&self.up_O)),
+            TablePlane::Height(h) => Some(h),
+        }
+    }
+}
+
+/// A box part: shape, centre in G.
+struct BoxPart {
+    part: Part,
+    shape: Cuboid,
+    centre_G: Point3<f64>,
+}
+
+/// Everything about one grasp that does not depend on the roll angle.
+struct Prepared<'a> {
+    checks: &'a Checks<'a>,
+    table_height: Option<f64>,
+    up: Vector,
+    segment_origins_G: [Point3<f64>; 5],
+    closed: [BoxPart; 3],
+    open: [BoxPart; 3],
+    /// Closing motion of finger 1 along +y of G (m); finger 2 moves the same along -y.
+    closing_travel: f64,
+    /// Find each part's earliest collision (reports) rather than any (yes/no answers).
+    exhaustive: bool,
+}
+
+impl<'a> Prepared<'a> {
+    fn new(
+        grasp: &Grasp,
+        gripper: &ParallelGripper,
+        checks: &'a Checks<'a>,
+        exhaustive: bool,
+    ) -> Self {
+        let width = grasp.width();
+        let open_gap = gripper.open_width();
+        let cuboid = |(c, h): (Point3<f64>, Vector3<f64>), part| BoxPart {
+            part,
+            shape: Cuboid::new(vec_to_glam(&h)),
+            centre_G: c,
+        };
+        Self {
+            checks,
+            table_height: checks.table_height(),
+            up: vec_to_glam(&checks.up_O),
+            segment_origins_G: gripper.segment_origins_G(width),
+            closed: [
+                cuboid(gripper.finger_box_G(0, width, true), Part::Finger1),
+                cuboid(gripper.finger_box_G(1, width, true), Part::Finger2),
+                cuboid(gripper.palm_box_G(), Part::Palm),
+            ],
+            open: [
+                cuboid(gripper.finger_box_G(0, open_gap, false), Part::Finger1),
+                cuboid(gripper.finger_box_G(1, open_gap, false), Part::Finger2),
+                cuboid(gripper.palm_box_G(), Part::Palm),
+            ],
+            closing_travel: (open_gap - width) / 2.0,
+            exhaustive,
+        }
+    }
+
+    /// Runs every check at one roll; `sink` gets each collision and returns `true` to stop.
+    fn roll(&self, X_OG: &Isometry3<f64>, sink: &mut impl FnMut(Collision) -> bool) {
+        let pose = pose_to_glam(X_OG);
+        let axes = [
+            pose.rotation * Vector::X,
+            pose.rotation * Vector::Y,
+            pose.rotation * Vector::Z,
+        ];
+        match self.checks.method {
+            Method::Segments => self.segments(X_OG, axes[2], sink),
+            Method::Complete => self.complete(X_OG, &axes, sink),
+        }
+    }
+
+    fn segments(&self, X_OG: &Isometry3<f64>, z: Vector, sink: &mut impl FnMut(Collision) -> bool) {
+        let length = self.checks.segment_length;
+        let mesh = self.checks.object.trimesh();
+        let dir = -z;
+        for (i, p_G) in self.segment_origins_G.iter().enumerate() {
+            let origin = point_to_glam(&(X_OG * p_G));
+            let part = Part::Segment(i);
+            let ray = Ray::new(origin, dir);
+            if let Some(toi) = mesh.cast_local_ray(&ray, length, true) {
+                let hit = Collision {
+                    stage: Stage::Segment,
+                    part,
+                    obstacle: Obstacle::Object,
+                    time: toi / length,
+                    travel: toi,
+                    p_O: point_from_glam(ray.point_at(toi)),
+                };
+                if sink(hit) {
+                    return;
+                }
+            }
+            if let Some(h) = self.table_height {
+                let h0 = self.up.dot(origin);
+                let h1 = h0 + length * self.up.dot(dir);
+                if let Some(t) = first_below(h0, h1, h) {
+                    let hit = Collision {
+                        stage: Stage::Segment,
+                        part,
+                        obstacle: Obstacle::Table,
+                        time: t,
+                        travel: t * length,
+                        p_O: point_from_glam(origin + dir * (t * length)),
+                    };
+                    if sink(hit) {
+                        return;
+                    }
+                }
+            }
+        }
+    }
+
+    fn complete(
+        &self,
+        X_OG: &Isometry3<f64>,
+        axes: &[Vector; 3],
+        sink: &mut impl FnMut(Collision) -> bool,
+    ) {
+        let d = self.checks.pre_grasp_distance;
+        // Closed pose: a static overlap test per part.
+        for b in &self.closed {
+            let centre = point_to_glam(&(X_OG * b.centre_G));
+            if self.table_hit(Stage::ClosedPose, b, centre, Vector::ZERO, axes, sink) {
+                return;
+            }
+            if self.object_hit(Stage::ClosedPose, b, centre, Vector::ZERO, axes, sink) {
+                return;
+            }
+        }
+        // Approach: the open gripper translates by d along +z of G, from pre-grasp to grasp.
+        let approach = axes[2] * d;
+        for b in &self.open {
+            let end = point_to_glam(&(X_OG * b.centre_G));
+            let start = end - approach;
+            if self.table_hit(Stage::Approach, b, start, approach, axes, sink)
+                || self.object_hit(Stage::Approach, b, start, approach, axes, sink)
+            {
+                return;
+            }
+        }
+        // Closing: the relieved fingers move from the open gap to the contacts.
+        for (b, side) in self.closed[..2].iter().zip([1.0, -1.0]) {
+            let motion = axes[1] * (side * self.closing_travel);
+            let end = point_to_glam(&(X_OG * b.centre_G));
+            let start = end - motion;
+            if self.table_hit(Stage::Closing, b, start, motion, axes, sink)
+                || self.object_hit(Stage::Closing, b, start, motion, axes, sink)
+            {
+                return;
+            }
+        }
+    }
+
+    /// Whether a box translating by `motion` from centre `start` touches the object; exact
+    /// time of impact by the separating-axis sweep in [`crate::sweep`].
+    fn object_hit(
+        &self,
+        stage: Stage,
+        b: &BoxPart,
+        start: Vector,
+        motion: Vector,
+        axes: &[Vector; 3],
+        sink: &mut impl FnMut(Collision) -> bool,
+    ) -> bool {
+        let sweep = SweptBox {
+            c: start,
+            a: *axes,
+            h: [
+                b.shape.half_extents.x,
+                b.shape.half_extents.y,
+                b.shape.half_extents.z,
+            ],
+            v: motion,
+        };
+        let Some((time, p_O)) = first_hit(self.checks.object.trimesh(), &sweep, !self.exhaustive)
+        else {
+            return false;
+        };
+        sink(Collision {
+            stage,
+            part: b.part,
+            obstacle: Obstacle::Object,
+            time,
+            travel: time * motion.length(),
+            p_O: point_from_glam(p_O),
+        })
+    }
+
+    /// Whether a box translating by `motion` from centre `start` goes below the table.
+    fn table_hit(
+        &self,
+        stage: Stage,
+        b: &BoxPart,
+        start: Vector,
+        motion: Vector,
+        axes: &[Vector; 3],
+        sink: &mut impl FnMut(Collision) -> bool,
+    ) -> bool {
+        let Some(h) = self.table_height else {
+            return false;
+        };
+        let half = [
+            b.shape.half_extents.x,
+            b.shape.half_extents.y,
+            b.shape.half_extents.z,
+        ];
+        // The lowest corner stays the lowest during a translation.
+        let mut corner = start;
+        for (a, e) in axes.iter().zip(half) {
+            corner -= *a * (e * self.up.dot(*a).signum());
+        }
+        let h0 = self.up.dot(corner);
+        let h1 = h0 + self.up.dot(motion);
+        match first_below(h0, h1, h) {
+            None => false,
+            Some(t) => sink(Collision {
+                stage,
+                part: b.part,
+                obstacle: Obstacle::Table,
+                time: t,
+                travel: t * motion.length(),
+                p_O: point_from_glam(corner + motion * t),
+            }),
+        }
+    }
+}
+
+/// First time in `[0, 1]` at which a height moving linearly from `h0` to `h1` is below the
+/// table at `h`, or `None`.
+fn first_below(h0: f64, h1: f64, h: f64) -> Option<f64> {
+    let floor = h - TABLE_TOLERANCE;
+    if h0 < floor {
+        Some(0.0)
+    } else if h1 < floor {
+        Some(((h0 - floor) / (h0 - h1)).clamp(0.0, 1.0))
+    } else {
+        None
+    }
+}
+
+/// Checks one roll angle `theta` (rad) and reports every collision found.
+///
+/// A grasp whose width is outside the gripper's opening range is not placed: the report
+/// then has no collisions, so use [`check_rolls`] (which says so) or [`first_feasible`] for
+/// planning.
+pub fn check_roll(
+    grasp: &Grasp,
+    gripper: &ParallelGripper,
+    checks: &Checks<'_>,
+    theta: f64,
+) -> RollReport {
+    let prepared = Prepared::new(grasp, gripper, checks, true);
+    roll_report(&prepared, grasp, theta)
+}
+
+fn roll_report(prepared: &Prepared<'_>, grasp: &Grasp, theta: f64) -> RollReport {
+    let X_OG = grasp.frame_O(theta, &prepared.checks.up_O);
+    let mut collisions = Vec::new();
+    prepared.roll(&X_OG, &mut |c| {
+        collisions.push(c);
+        false
+    });
+    RollReport {
+        theta,
+        X_OG,
+        collisions,
+    }
+}
+
+/// Checks every roll angle theta_i = 2 pi i / n of a grasp and reports, per roll, every
+/// collision found (which check, which part, what, when and where).
+pub fn check_rolls(grasp: &Grasp, gripper: &ParallelGripper, checks: &Checks<'_>) -> GraspReport {
+    let width = grasp.width();
+    let width_in_range = gripper.accepts_width(width);
+    let rolls = if width_in_range {
+        let prepared = Prepared::new(grasp, gripper, checks, true);
+        roll_angles(checks.roll_count)
+            .map(|theta| roll_report(&prepared, grasp, theta))
+            .collect()
+    } else {
+        Vec::new()
+    };
+    GraspReport {
+        width,
+        width_in_range,
+        rolls,
+    }
+}
+
+/// The first roll angle theta_i = 2 pi i / n (in increasing i) at which the gripper reaches
+/// the grasp without collision, and its grasp frame `X_OG`; `None` when the width is outside
+/// the opening range or every roll collides. Stops each roll at its first collision.
+///
+/// ```
+/// use gripper_collision::{Checks, Grasp, ObjectGeometry, ParallelGripper, first_feasible};
+/// use nalgebra::Point3;
+/// // A single triangle far below the grasp: nothing to hit, the table is not in the way.
+/// let v = [Point3::new(0.0, 0.0, -1.0), Point3::new(1.0, 0.0, -1.0), Point3::new(0.0, 1.0, -1.0)];
+/// let object = ObjectGeometry::from_triangles(&v, &[[0, 1, 2]])?;
+/// let grasp = Grasp::new(Point3::new(0.0, -0.01, 0.0), Point3::new(0.0, 0.01, 0.0))?;
+/// let (theta, X_OG) = first_feasible(&grasp, &ParallelGripper::baxter(), &Checks::complete(&object)).unwrap();
+/// assert_eq!(theta, 0.0);
+/// assert!((X_OG.translation.vector.norm()) < 1e-15);
+/// # Ok::<(), gripper_collision::GripperCollisionError>(())
+/// ```
+pub fn first_feasible(
+    grasp: &Grasp,
+    gripper: &ParallelGripper,
+    checks: &Checks<'_>,
+) -> Option<(f64, Isometry3<f64>)> {
+    if !gripper.accepts_width(grasp.width()) {
+        return None;
+    }
+    let prepared = Prepared::new(grasp, gripper, checks, false);
+    roll_angles(checks.roll_count).find_map(|theta| {
+        let X_OG = grasp.frame_O(theta, &checks.up_O);
+        let mut hit = false;
+        prepared.roll(&X_OG, &mut |_| {
+            hit = true;
+            true
+        });
+        (!hit).then_some((theta, X_OG))
+    })
+}
+
+/// Counts the roll angles at which the gripper collides (0 when the width is outside the
+/// opening range, where nothing is placed), stopping each roll at its first collision: the
+/// fast path for benchmarks and planners that only need a yes/no per roll.
+pub fn count_colliding_rolls(
+    grasp: &Grasp,
+    gripper: &ParallelGripper,
+    checks: &Checks<'_>,
+) -> usize {
+    if !gripper.accepts_width(grasp.width()) {
+        return 0;
+    }
+    let prepared = Prepared::new(grasp, gripper, checks, false);
+    roll_angles(checks.roll_count)
+        .filter(|&theta| {
+            let X_OG = grasp.frame_O(theta, &checks.up_O);
+            let mut hit = false;
+            prepared.roll(&X_OG, &mut |_| {
+                hit = true;
+                true
+            });
+            hit
+        })
+        .count()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn first_below_crossing_times() {
+        assert_eq!(first_below(1.0, 2.0, 0.0), None);
+        assert_eq!(first_below(-1.0, 2.0, 0.0), Some(0.0));
+        let t = first_below(1.0, -1.0, 0.0).unwrap();
+        assert!((t - 0.5).abs() < 1e-8);
+        // Resting exactly on the table is not below it.
+        assert_eq!(first_below(0.0, 0.0, 0.0), None);
+    }
+}

@@ -1,0 +1,112 @@
+//! Triangle data as it comes from a file or generator, before any repair.
+
+use nalgebra::Point3;
+
+/// An unrepaired triangle mesh: positions (m, frame O) and triangles indexing them.
+///
+/// Nothing is checked or fixed yet: vertices may be duplicated, triangles degenerate, winding
+/// inconsistent. [`MeshSurface::from_raw`](crate::MeshSurface::from_raw) repairs it.
+#[derive(Debug, Clone, PartialEq, Default)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+pub struct RawMesh {
+    /// Vertex positions (m, frame O).
+    pub positions: Vec<Point3<f64>>,
+    /// Triangles as indices into `positions`, counter-clockwise seen from outside when the
+    /// source got its winding right.
+    pub triangles: Vec<[u32; 3]>,
+    /// Per-vertex RGB colours in `[0, 1]` when the source had them (OBJ `v x y z r g b`), one per
+    /// position.
+    pub colors: Option<Vec<[f64; 3]>>,
+}
+
+impl RawMesh {
+    /// A mesh from positions (m, frame O) and triangles, without colours.
+    pub fn new(positions: Vec<Point3<f64>>, triangles: Vec<[u32; 3]>) -> Self {
+        Self {
+            positions,
+            triangles,
+            colors: None,
+        }
+    }
+
+    /// Appends `other`, offsetting its indices: how multi-object files become one mesh.
+    ///
+    /// Colours are kept only when both parts have them.
+    pub fn append(&mut self, other: RawMesh) {
+        let offset = self.positions.len() as u32;
+        let had_positions = !self.positions.is_empty();
+        self.colors = match (self.colors.take(), other.colors) {
+            (Some(mut a), Some(b)) => {
+                a.extend(b);
+                Some(a)
+            }
+            (None, Some(b)) if !had_positions => Some(b),
+            _ => None,
+        };
+        self.positions.extend(other.positions);
+        self.triangles.extend(
+            other
+                .triangles
+                .into_iter()
+                .map(|t| [t[0] + offset, t[1] + offset, t[2] + offset]),
+        );
+    }
+
+    /// Every position multiplied by `scale` (e.g. 0.0254 to turn inches into metres).
+    pub fn scaled(mut self, scale: f64) -> Self {
+        for p in &mut self.positions {
+            p.coords *= scale;
+        }
+        self
+    }
+
+    /// The same mesh with every triangle's winding reversed (outward becomes inward).
+    pub fn flipped(mut self) -> Self {
+        for t in &mut self.triangles {
+            t.swap(1, 2);
+        }
+        self
+    }
+
+    /// The mesh moved by the rigid motion `X_AO` (positions re-expressed in frame A).
+    pub fn transformed(mut self, X_AO: &nalgebra::Isometry3<f64>) -> Self {
+        for p in &mut self.positions {
+            *p = X_AO * *p;
+        }
+        self
+    }
+
+    /// Every triangle gets its own three vertices (the layout of STL files and of the course
+    /// pawn): the input that welding must undo. Triangles with out-of-range indices are dropped.
+    pub fn unwelded(self) -> Self {
+        let mut positions = Vec::with_capacity(self.triangles.len() * 3);
+        let mut colors = self
+            .colors
+            .as_ref()
+            .map(|_| Vec::with_capacity(self.triangles.len() * 3));
+        let mut triangles = Vec::with_capacity(self.triangles.len());
+        for t in &self.triangles {
+            let Some(corners) = t
+                .iter()
+                .map(|&i| self.positions.get(i as usize).copied())
+                .collect::<Option<Vec<_>>>()
+            else {
+                continue;
+            };
+            let base = positions.len() as u32;
+            positions.extend(corners);
+            if let (Some(out), Some(src)) = (colors.as_mut(), self.colors.as_ref()) {
+                out.extend(
+                    t.iter()
+                        .map(|&i| src.get(i as usize).copied().unwrap_or([0.0; 3])),
+                );
+            }
+            triangles.push([base, base + 1, base + 2]);
+        }
+        Self {
+            positions,
+            triangles,
+            colors,
+        }
+    }
+}
