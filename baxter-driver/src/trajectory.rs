@@ -3,14 +3,16 @@
 //!
 //! The path is the polyline through the given joint configurations. Along each segment
 //! the path speed follows a trapezoid (accelerate, cruise, decelerate) bounded by every
-//! joint's velocity limit and by the acceleration limit; at a waypoint, where the
-//! direction turns, the speed is further bounded so that the jump of any joint velocity
-//! is at most half the acceleration limit times one sample period. Forward and backward
-//! passes make the speeds consistent, starting and ending at rest.
+//! joint's velocity limit and by the acceleration limit. At a waypoint, where the direction
+//! turns, every joint velocity jumps; the speed there starts capped so that the jump is half
+//! the acceleration limit times one sample period, forward and backward passes make the
+//! speeds consistent (starting and ending at rest), and then the sampled trajectory itself
+//! is checked: the corners inside any window of three samples whose finite-difference
+//! acceleration exceeds the limit are slowed (in the end to rest) until none does.
 //!
-//! Guarantees: sampled and finite-difference joint velocities never exceed the (scaled)
-//! velocity limits; joint accelerations are within the limit inside each segment, and the
-//! 100 Hz finite-difference acceleration across a waypoint stays within 1.5× the limit.
+//! Guarantees, on the samples the robot is sent: finite-difference joint velocities never
+//! exceed the (scaled) velocity limits, and the finite-difference joint accelerations
+//! (second divided differences of consecutive samples) never exceed the acceleration limit.
 
 use nalgebra::DVector;
 use thiserror::Error;
@@ -234,7 +236,9 @@ pub fn time_parametrize(
         .collect();
     let seg_amax: Vec<f64> = dirs.iter().map(|d| alim / d.amax()).collect();
     let n = dirs.len();
-    let mut v = vec![0.0; n + 1];
+    // Speed caps at the waypoints: a turn makes every joint velocity jump, so the first guess
+    // keeps the jump at half the acceleration limit times one sample period.
+    let mut cap = vec![0.0; n + 1];
     for k in 1..n {
         let turn = (&dirs[k] - &dirs[k - 1]).amax();
         let corner = if turn > 0.0 {
@@ -242,47 +246,138 @@ pub fn time_parametrize(
         } else {
             f64::INFINITY
         };
-        v[k] = seg_vmax[k - 1].min(seg_vmax[k]).min(corner);
+        cap[k] = seg_vmax[k - 1].min(seg_vmax[k]).min(corner);
     }
-    for k in 0..n {
-        v[k + 1] = v[k + 1].min((v[k] * v[k] + 2.0 * seg_amax[k]).sqrt());
+    // The guess can still overshoot where a jump meets in-segment acceleration (or several
+    // short segments share one sample window), so the sampled trajectory is checked and the
+    // corners inside an offending window are slowed until it passes. Corners that keep
+    // offending are brought to rest, where no jump exists and the bound holds exactly: the
+    // loop ends after at most MAX_CUTS + 1 rounds per corner.
+    const MAX_CUTS: u32 = 6;
+    let mut cuts = vec![0u32; n + 1];
+    loop {
+        let profile = Profile::new(&cap, &seg_vmax, &seg_amax);
+        let points = profile.sample(&pts, &dirs, dt);
+        let offending = corners_over_limit(&points, &profile, alim, dt);
+        if offending.is_empty() {
+            return Ok(JointTrajectory {
+                joint_names: names,
+                points,
+            });
+        }
+        for k in offending {
+            cuts[k] += 1;
+            cap[k] = if cuts[k] > MAX_CUTS {
+                0.0
+            } else {
+                0.5 * profile.v[k]
+            };
+        }
     }
-    for k in (0..n).rev() {
-        v[k] = v[k].min((v[k + 1] * v[k + 1] + 2.0 * seg_amax[k]).sqrt());
-    }
-    let segs: Vec<Segment> = (0..n)
-        .map(|k| Segment::new(v[k], v[k + 1], seg_vmax[k], seg_amax[k]))
-        .collect();
-    let mut starts = Vec::with_capacity(n + 1);
-    let mut t = 0.0;
-    for s in &segs {
+}
+
+/// The speed profile along the path for given waypoint speed caps.
+struct Profile {
+    /// Path speed at each waypoint (1/s in the path parameter).
+    v: Vec<f64>,
+    segs: Vec<Segment>,
+    /// Start time of each segment, then the total duration (s).
+    starts: Vec<f64>,
+}
+
+impl Profile {
+    fn new(cap: &[f64], seg_vmax: &[f64], seg_amax: &[f64]) -> Self {
+        let n = seg_vmax.len();
+        let mut v = cap.to_vec();
+        v[0] = 0.0;
+        v[n] = 0.0;
+        for k in 0..n {
+            v[k + 1] = v[k + 1].min((v[k] * v[k] + 2.0 * seg_amax[k]).sqrt());
+        }
+        for k in (0..n).rev() {
+            v[k] = v[k].min((v[k + 1] * v[k + 1] + 2.0 * seg_amax[k]).sqrt());
+        }
+        let segs: Vec<Segment> = (0..n)
+            .map(|k| Segment::new(v[k], v[k + 1], seg_vmax[k], seg_amax[k]))
+            .collect();
+        let mut starts = Vec::with_capacity(n + 1);
+        let mut t = 0.0;
+        for s in &segs {
+            starts.push(t);
+            t += s.duration();
+        }
         starts.push(t);
-        t += s.duration();
+        Self { v, segs, starts }
     }
-    let total = t;
-    let samples = (total / dt - 1e-9).ceil().max(1.0) as usize;
-    let mut points = Vec::with_capacity(samples + 1);
-    let mut k = 0;
-    for i in 0..=samples {
-        let ti = (i as f64 * dt).min(total);
-        if i == samples {
-            points.push(rest(pts[n], total));
-            break;
+
+    fn sample(
+        &self,
+        pts: &[&DVector<f64>],
+        dirs: &[DVector<f64>],
+        dt: f64,
+    ) -> Vec<TrajectoryPoint> {
+        let n = self.segs.len();
+        let total = self.starts[n];
+        let samples = (total / dt - 1e-9).ceil().max(1.0) as usize;
+        let mut points = Vec::with_capacity(samples + 1);
+        let mut k = 0;
+        for i in 0..samples {
+            let ti = i as f64 * dt;
+            while k + 1 < n && ti >= self.starts[k + 1] {
+                k += 1;
+            }
+            let (s, sd) = self.segs[k].at(ti - self.starts[k]);
+            points.push(TrajectoryPoint {
+                time_s: ti,
+                positions: pts[k] + &dirs[k] * s,
+                velocities: &dirs[k] * sd,
+            });
         }
-        while k + 1 < n && ti >= starts[k + 1] {
-            k += 1;
-        }
-        let (s, sd) = segs[k].at(ti - starts[k]);
         points.push(TrajectoryPoint {
-            time_s: ti,
-            positions: pts[k] + &dirs[k] * s,
-            velocities: &dirs[k] * sd,
+            time_s: total,
+            positions: pts[n].clone(),
+            velocities: DVector::zeros(pts[n].len()),
         });
+        points
     }
-    Ok(JointTrajectory {
-        joint_names: names,
-        points,
-    })
+}
+
+/// Interior waypoints still moving (indices into `profile.starts`) that lie in a window of
+/// three consecutive samples whose finite-difference acceleration exceeds `alim` in some
+/// joint. Windows with a sliver interval (the final sample can follow the last full period
+/// by a rounding-sized step) are skipped: there the divided difference measures rounding.
+fn corners_over_limit(
+    points: &[TrajectoryPoint],
+    profile: &Profile,
+    alim: f64,
+    dt: f64,
+) -> Vec<usize> {
+    let starts = &profile.starts;
+    let n = starts.len() - 1;
+    let mut out: Vec<usize> = Vec::new();
+    for w in points.windows(3) {
+        let (h1, h2) = (w[1].time_s - w[0].time_s, w[2].time_s - w[1].time_s);
+        if h1.min(h2) < 1e-3 * dt {
+            continue;
+        }
+        let over = (0..w[0].positions.len()).any(|j| {
+            let d1 = (w[1].positions[j] - w[0].positions[j]) / h1;
+            let d2 = (w[2].positions[j] - w[1].positions[j]) / h2;
+            (2.0 * (d2 - d1) / (h1 + h2)).abs() > alim * (1.0 + 1e-9)
+        });
+        if !over {
+            continue;
+        }
+        let lo = starts.partition_point(|&t| t < w[0].time_s).max(1);
+        let hi = starts.partition_point(|&t| t <= w[2].time_s).min(n);
+        for k in lo..hi {
+            if profile.v[k] > 0.0 && out.last() != Some(&k) {
+                out.push(k);
+            }
+        }
+    }
+    out.dedup();
+    out
 }
 
 #[cfg(test)]

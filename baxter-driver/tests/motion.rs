@@ -221,7 +221,7 @@ fn check_limits(m: &BaxterModel, path: &[DVector<f64>], opts: &TimingOptions) {
             );
         }
     }
-    // Finite-difference accelerations over the 100 Hz grid: within 1.5x the limit (corners).
+    // Finite-difference accelerations over the 100 Hz grid, corners included: within the limit.
     for w in t.points.windows(3) {
         let dt = w[1].time_s - w[0].time_s;
         if (w[2].time_s - w[1].time_s - dt).abs() > 1e-12 {
@@ -230,11 +230,59 @@ fn check_limits(m: &BaxterModel, path: &[DVector<f64>], opts: &TimingOptions) {
         for j in 0..7 {
             let a = (w[2].positions[j] - 2.0 * w[1].positions[j] + w[0].positions[j]) / (dt * dt);
             assert!(
-                a.abs() <= 1.5 * opts.acceleration_limit * (1.0 + 1e-6),
+                a.abs() <= opts.acceleration_limit * (1.0 + 1e-6),
                 "joint {j} acceleration {a}"
             );
         }
     }
+}
+
+#[test]
+fn sharp_corners_and_short_segments_stay_within_the_acceleration_limit() {
+    // A zigzag of 1-5 mrad steps with 90-degree and reversing turns: several corners share
+    // each 10 ms window, which the per-corner cap alone does not bound.
+    let m = BaxterModel::new().unwrap();
+    let mut path = Vec::new();
+    let mut q = DVector::from_column_slice(&NEUTRAL);
+    path.push(q.clone());
+    for i in 0..60 {
+        let step = 0.001 * (1 + i % 5) as f64;
+        let j = i % 3;
+        q[j] += if i % 2 == 0 { step } else { -0.5 * step };
+        q[j + 3] += step;
+        path.push(q.clone());
+    }
+    check_limits(&m, &path, &TimingOptions::default());
+    check_limits(
+        &m,
+        &path,
+        &TimingOptions {
+            acceleration_limit: 0.3,
+            ..Default::default()
+        },
+    );
+    // A full reversal must stop at the turn: the path ends where it started, at rest in the middle.
+    let a = DVector::from_column_slice(&NEUTRAL);
+    let mut b = a.clone();
+    b[0] += 0.3;
+    let t = time_parametrize(
+        m.arm(Arm::Left),
+        &[a.clone(), b.clone(), a.clone()],
+        &TimingOptions::default(),
+    )
+    .unwrap();
+    check_limits(&m, &[a.clone(), b.clone(), a], &TimingOptions::default());
+    let turn = t
+        .points
+        .iter()
+        .min_by(|x, y| {
+            (x.positions[0] - b[0])
+                .abs()
+                .total_cmp(&(y.positions[0] - b[0]).abs())
+        })
+        .unwrap();
+    assert!((turn.positions[0] - b[0]).abs() < 1e-4);
+    assert!(turn.velocities[0].abs() < 0.02, "{}", turn.velocities[0]);
 }
 
 #[test]
