@@ -29,62 +29,92 @@ impl SweptBox {
             + self.h[2] * self.a[2].dot(n).abs()
     }
 
+    /// The separating axes used to prune the BVH, with everything about the box projected on
+    /// them once per sweep (the BVH visit then costs two dot products per axis).
+    fn aabb_axes(&self) -> AabbAxes {
+        let n = [
+            Vector::X,
+            Vector::Y,
+            Vector::Z,
+            self.a[0],
+            self.a[1],
+            self.a[2],
+            self.a[0].cross(self.v),
+            self.a[1].cross(self.v),
+            self.a[2].cross(self.v),
+        ];
+        AabbAxes {
+            n,
+            abs_n: n.map(|n| n.abs()),
+            r: n.map(|n| self.radius(n)),
+            cn: n.map(|n| self.c.dot(n)),
+            vn: n.map(|n| self.v.dot(n)),
+        }
+    }
+
     /// A lower bound on the first time in `[0, 1]` at which the box touches an AABB, or
     /// `None` when it never does (moving SAT on the AABB normals, the box normals and the box
     /// axes crossed with the motion, which need not be all separating axes): prunes the BVH.
+    #[cfg(test)]
     fn aabb_toi_bound(&self, mins: Vector, maxs: Vector) -> Option<f64> {
-        let bc = (mins + maxs) * 0.5;
-        let bh = (maxs - mins) * 0.5;
-        let (mut lo, mut hi) = (0.0f64, 1.0f64);
-        let mut axis = |n: Vector| -> bool {
-            let r = self.radius(n) + bh.x * n.x.abs() + bh.y * n.y.abs() + bh.z * n.z.abs();
-            let d = bc.dot(n) - self.c.dot(n);
-            interval(&mut lo, &mut hi, d - r, d + r, self.v.dot(n))
-        };
-        let ok = axis(Vector::X)
-            && axis(Vector::Y)
-            && axis(Vector::Z)
-            && axis(self.a[0])
-            && axis(self.a[1])
-            && axis(self.a[2])
-            && axis(self.a[0].cross(self.v))
-            && axis(self.a[1].cross(self.v))
-            && axis(self.a[2].cross(self.v));
-        ok.then_some(lo)
+        self.aabb_axes().toi_bound(mins, maxs)
     }
 
     /// The first time in `[0, 1]` at which the box touches the triangle, if any.
+    ///
+    /// Works in the box's own frame (centre at the origin at time 0), where the box normals
+    /// are the coordinate axes and each edge-cross axis has two zero components, so every
+    /// projection is a couple of products.
     fn triangle_toi(&self, p: &[Vector; 3]) -> Option<f64> {
+        let local = |w: Vector| Vector::new(self.a[0].dot(w), self.a[1].dot(w), self.a[2].dot(w));
+        let q = [
+            local(p[0] - self.c),
+            local(p[1] - self.c),
+            local(p[2] - self.c),
+        ];
+        let v = local(self.v);
+        let h = Vector::new(self.h[0], self.h[1], self.h[2]);
         let (mut lo, mut hi) = (0.0f64, 1.0f64);
-        let edges = [p[1] - p[0], p[2] - p[1], p[0] - p[2]];
-        let mut axis = |n: Vector| -> bool {
-            let (p0, p1, p2) = (p[0].dot(n), p[1].dot(n), p[2].dot(n));
+        // One separating axis given the triangle's projections, the box radius and the motion.
+        let mut axis = |p0: f64, p1: f64, p2: f64, r: f64, vn: f64| -> bool {
             let (tmin, tmax) = (p0.min(p1).min(p2), p0.max(p1).max(p2));
-            let r = self.radius(n);
-            let cn = self.c.dot(n);
-            interval(
-                &mut lo,
-                &mut hi,
-                tmin - r - cn,
-                tmax + r - cn,
-                self.v.dot(n),
-            )
+            interval(&mut lo, &mut hi, tmin - r, tmax + r, vn)
         };
-        for k in 0..3 {
-            if !axis(self.a[k]) {
+        if !axis(q[0].x, q[1].x, q[2].x, h.x, v.x)
+            || !axis(q[0].y, q[1].y, q[2].y, h.y, v.y)
+            || !axis(q[0].z, q[1].z, q[2].z, h.z, v.z)
+        {
+            return None;
+        }
+        let edges = [q[1] - q[0], q[2] - q[1], q[0] - q[2]];
+        let normal = edges[0].cross(edges[1]);
+        if normal.length_squared() > 0.0 {
+            let d = |w: Vector| w.dot(normal);
+            if !axis(d(q[0]), d(q[1]), d(q[2]), h.dot(normal.abs()), d(v)) {
                 return None;
             }
         }
-        let normal = edges[0].cross(edges[1]);
-        if normal.length_squared() > 0.0 && !axis(normal) {
-            return None;
-        }
         for e in &edges {
-            let scale = e.length_squared();
-            for k in 0..3 {
-                let n = self.a[k].cross(*e);
-                // Parallel edge pairs give no new direction; the other axes cover them.
-                if n.length_squared() > 1e-24 * scale && !axis(n) {
+            let tiny = 1e-24 * e.length_squared();
+            // x × e = (0, -e.z, e.y), y × e = (e.z, 0, -e.x), z × e = (-e.y, e.x, 0).
+            if e.y * e.y + e.z * e.z > tiny {
+                let d = |w: Vector| w.z * e.y - w.y * e.z;
+                let r = h.y * e.z.abs() + h.z * e.y.abs();
+                if !axis(d(q[0]), d(q[1]), d(q[2]), r, d(v)) {
+                    return None;
+                }
+            }
+            if e.x * e.x + e.z * e.z > tiny {
+                let d = |w: Vector| w.x * e.z - w.z * e.x;
+                let r = h.x * e.z.abs() + h.z * e.x.abs();
+                if !axis(d(q[0]), d(q[1]), d(q[2]), r, d(v)) {
+                    return None;
+                }
+            }
+            if e.x * e.x + e.y * e.y > tiny {
+                let d = |w: Vector| w.y * e.x - w.x * e.y;
+                let r = h.x * e.y.abs() + h.y * e.x.abs();
+                if !axis(d(q[0]), d(q[1]), d(q[2]), r, d(v)) {
                     return None;
                 }
             }
@@ -99,6 +129,36 @@ impl SweptBox {
             self.c + self.v * t,
             parry3d_f64::math::Rot3::from_mat3(&rot),
         )
+    }
+}
+
+/// The pruning axes of one sweep, projected (see [`SweptBox::aabb_axes`]).
+struct AabbAxes {
+    n: [Vector; 9],
+    abs_n: [Vector; 9],
+    /// The box's radius along each axis.
+    r: [f64; 9],
+    /// The box centre (time 0) along each axis.
+    cn: [f64; 9],
+    /// The motion along each axis.
+    vn: [f64; 9],
+}
+
+impl AabbAxes {
+    /// See [`SweptBox::aabb_toi_bound`].
+    #[inline]
+    fn toi_bound(&self, mins: Vector, maxs: Vector) -> Option<f64> {
+        let bc = (mins + maxs) * 0.5;
+        let bh = (maxs - mins) * 0.5;
+        let (mut lo, mut hi) = (0.0f64, 1.0f64);
+        for i in 0..9 {
+            let r = self.r[i] + bh.dot(self.abs_n[i]);
+            let d = bc.dot(self.n[i]) - self.cn[i];
+            if !interval(&mut lo, &mut hi, d - r, d + r, self.vn[i]) {
+                return None;
+            }
+        }
+        Some(lo)
     }
 }
 
@@ -126,10 +186,11 @@ pub(crate) fn first_hit(mesh: &TriMesh, sweep: &SweptBox, any: bool) -> Option<(
         let tri = mesh.triangle(id);
         sweep.triangle_toi(&[tri.a, tri.b, tri.c])
     };
+    let axes = sweep.aabb_axes();
     let best = if any {
         let mut found = None;
         mesh.bvh().traverse(|node| {
-            if sweep.aabb_toi_bound(node.mins(), node.maxs()).is_none() {
+            if axes.toi_bound(node.mins(), node.maxs()).is_none() {
                 return TraversalAction::Prune;
             }
             let Some(id) = node.leaf_data() else {
@@ -149,11 +210,7 @@ pub(crate) fn first_hit(mesh: &TriMesh, sweep: &SweptBox, any: bool) -> Option<(
         // times are in [0, 1], so 2 means "no hit".
         mesh.bvh().find_best(
             2.0,
-            |node, _| {
-                sweep
-                    .aabb_toi_bound(node.mins(), node.maxs())
-                    .unwrap_or(f64::MAX)
-            },
+            |node, _| axes.toi_bound(node.mins(), node.maxs()).unwrap_or(f64::MAX),
             |id, _| toi(id),
         )
     };
