@@ -11,7 +11,9 @@ use crate::grasp::{Grasp, roll_angles, unit_up};
 use crate::gripper::ParallelGripper;
 use crate::object::ObjectGeometry;
 use crate::report::{Collision, GraspReport, Obstacle, Part, RollReport, Stage};
-use crate::sweep::{SweptBox, first_hit};
+use std::cell::Cell;
+
+use crate::sweep::{SweptBox, contact_point, first_hit};
 
 /// How far a part may dip below the table plane before it counts as below it (m): only
 /// rounding, so a fingertip resting exactly on the table is not a collision.
@@ -230,6 +232,9 @@ struct Prepared<'a> {
     closing_travel: f64,
     /// Find each part's earliest collision (reports) rather than any (yes/no answers).
     exhaustive: bool,
+    /// Per (stage, part) the triangle it last hit (see [`first_hit`]): closed pose 0-2,
+    /// approach 3-5, closing 6-7.
+    hints: [Cell<Option<u32>>; 8],
 }
 
 impl<'a> Prepared<'a> {
@@ -263,11 +268,14 @@ impl<'a> Prepared<'a> {
             ],
             closing_travel: (open_gap - width) / 2.0,
             exhaustive,
+            hints: Default::default(),
         }
     }
 
     /// Runs every check at one roll; `sink` gets each collision and returns `true` to stop.
-    fn roll(&self, X_OG: &Isometry3<f64>, sink: &mut impl FnMut(Collision) -> bool) {
+    /// Returns whether it stopped. In yes/no mode (`!exhaustive`) a collision with the object
+    /// stops it without reaching the sink, so that its contact point is never computed.
+    fn roll(&self, X_OG: &Isometry3<f64>, sink: &mut impl FnMut(Collision) -> bool) -> bool {
         let pose = pose_to_glam(X_OG);
         let axes = [
             pose.rotation * Vector::X,
@@ -280,7 +288,12 @@ impl<'a> Prepared<'a> {
         }
     }
 
-    fn segments(&self, X_OG: &Isometry3<f64>, z: Vector, sink: &mut impl FnMut(Collision) -> bool) {
+    fn segments(
+        &self,
+        X_OG: &Isometry3<f64>,
+        z: Vector,
+        sink: &mut impl FnMut(Collision) -> bool,
+    ) -> bool {
         let length = self.checks.segment_length;
         let mesh = self.checks.object.trimesh();
         let dir = -z;
@@ -298,7 +311,7 @@ impl<'a> Prepared<'a> {
                     p_O: point_from_glam(ray.point_at(toi)),
                 };
                 if sink(hit) {
-                    return;
+                    return true;
                 }
             }
             if let Some(h) = self.table_height {
@@ -314,11 +327,12 @@ impl<'a> Prepared<'a> {
                         p_O: point_from_glam(origin + dir * (t * length)),
                     };
                     if sink(hit) {
-                        return;
+                        return true;
                     }
                 }
             }
         }
+        false
     }
 
     fn complete(
@@ -326,47 +340,50 @@ impl<'a> Prepared<'a> {
         X_OG: &Isometry3<f64>,
         axes: &[Vector; 3],
         sink: &mut impl FnMut(Collision) -> bool,
-    ) {
+    ) -> bool {
         let d = self.checks.pre_grasp_distance;
         // Closed pose: a static overlap test per part.
-        for b in &self.closed {
+        for (slot, b) in self.closed.iter().enumerate() {
             let centre = point_to_glam(&(X_OG * b.centre_G));
             if self.table_hit(Stage::ClosedPose, b, centre, Vector::ZERO, axes, sink) {
-                return;
+                return true;
             }
-            if self.object_hit(Stage::ClosedPose, b, centre, Vector::ZERO, axes, sink) {
-                return;
+            if self.object_hit(Stage::ClosedPose, slot, b, centre, Vector::ZERO, axes, sink) {
+                return true;
             }
         }
         // Approach: the open gripper translates by d along +z of G, from pre-grasp to grasp.
         let approach = axes[2] * d;
-        for b in &self.open {
+        for (slot, b) in (3..).zip(&self.open) {
             let end = point_to_glam(&(X_OG * b.centre_G));
             let start = end - approach;
             if self.table_hit(Stage::Approach, b, start, approach, axes, sink)
-                || self.object_hit(Stage::Approach, b, start, approach, axes, sink)
+                || self.object_hit(Stage::Approach, slot, b, start, approach, axes, sink)
             {
-                return;
+                return true;
             }
         }
         // Closing: the relieved fingers move from the open gap to the contacts.
-        for (b, side) in self.closed[..2].iter().zip([1.0, -1.0]) {
+        for ((slot, b), side) in (6..).zip(&self.closed[..2]).zip([1.0, -1.0]) {
             let motion = axes[1] * (side * self.closing_travel);
             let end = point_to_glam(&(X_OG * b.centre_G));
             let start = end - motion;
             if self.table_hit(Stage::Closing, b, start, motion, axes, sink)
-                || self.object_hit(Stage::Closing, b, start, motion, axes, sink)
+                || self.object_hit(Stage::Closing, slot, b, start, motion, axes, sink)
             {
-                return;
+                return true;
             }
         }
+        false
     }
 
     /// Whether a box translating by `motion` from centre `start` touches the object; exact
     /// time of impact by the separating-axis sweep in [`crate::sweep`].
+    #[allow(clippy::too_many_arguments)]
     fn object_hit(
         &self,
         stage: Stage,
+        slot: usize,
         b: &BoxPart,
         start: Vector,
         motion: Vector,
@@ -383,10 +400,14 @@ impl<'a> Prepared<'a> {
             ],
             v: motion,
         };
-        let Some((time, p_O)) = first_hit(self.checks.object.trimesh(), &sweep, !self.exhaustive)
-        else {
+        let mesh = self.checks.object.trimesh();
+        let Some((time, id)) = first_hit(mesh, &sweep, !self.exhaustive, &self.hints[slot]) else {
             return false;
         };
+        if !self.exhaustive {
+            return true;
+        }
+        let p_O = contact_point(&sweep, time, &mesh.triangle(id));
         sink(Collision {
             stage,
             part: b.part,
@@ -525,11 +546,7 @@ pub fn first_feasible(
     let prepared = Prepared::new(grasp, gripper, checks, false);
     roll_angles(checks.roll_count).find_map(|theta| {
         let X_OG = grasp.frame_O(theta, &checks.up_O);
-        let mut hit = false;
-        prepared.roll(&X_OG, &mut |_| {
-            hit = true;
-            true
-        });
+        let hit = prepared.roll(&X_OG, &mut |_| true);
         (!hit).then_some((theta, X_OG))
     })
 }
@@ -549,12 +566,7 @@ pub fn count_colliding_rolls(
     roll_angles(checks.roll_count)
         .filter(|&theta| {
             let X_OG = grasp.frame_O(theta, &checks.up_O);
-            let mut hit = false;
-            prepared.roll(&X_OG, &mut |_| {
-                hit = true;
-                true
-            });
-            hit
+            prepared.roll(&X_OG, &mut |_| true)
         })
         .count()
 }

@@ -6,6 +6,8 @@
 //! tolerance beyond rounding: the same answer as parry3d's f64 shape cast (checked in the
 //! tests), several times faster, and it stops at the first hit when only a yes/no is needed.
 
+use std::cell::Cell;
+
 use parry3d_f64::math::{Pose, Vector};
 use parry3d_f64::partitioning::TraversalAction;
 use parry3d_f64::query;
@@ -44,6 +46,8 @@ impl SweptBox {
             self.a[2].cross(self.v),
         ];
         AabbAxes {
+            // A static box has no motion cross axes (they would be zero vectors).
+            count: if self.v == Vector::ZERO { 6 } else { 9 },
             n,
             abs_n: n.map(|n| n.abs()),
             r: n.map(|n| self.radius(n)),
@@ -134,6 +138,8 @@ impl SweptBox {
 
 /// The pruning axes of one sweep, projected (see [`SweptBox::aabb_axes`]).
 struct AabbAxes {
+    /// How many of the axes are used.
+    count: usize,
     n: [Vector; 9],
     abs_n: [Vector; 9],
     /// The box's radius along each axis.
@@ -151,7 +157,7 @@ impl AabbAxes {
         let bc = (mins + maxs) * 0.5;
         let bh = (maxs - mins) * 0.5;
         let (mut lo, mut hi) = (0.0f64, 1.0f64);
-        for i in 0..9 {
+        for i in 0..self.count {
             let r = self.r[i] + bh.dot(self.abs_n[i]);
             let d = bc.dot(self.n[i]) - self.cn[i];
             if !interval(&mut lo, &mut hi, d - r, d + r, self.vn[i]) {
@@ -178,16 +184,32 @@ fn interval(lo: &mut f64, hi: &mut f64, a: f64, b: f64, vn: f64) -> bool {
     *lo <= *hi
 }
 
-/// The first contact of a swept box with a mesh: `(time, point on the mesh)`. With
+/// The first contact of a swept box with a mesh: `(time, triangle index)`. With
 /// `any = true`, returns at the first triangle found to be touched (its time, not
 /// necessarily the earliest).
-pub(crate) fn first_hit(mesh: &TriMesh, sweep: &SweptBox, any: bool) -> Option<(f64, Vector)> {
+///
+/// `hint` is a triangle likely to be hit (the one this part hit at the previous roll angle,
+/// 3.6 degrees away): it is tried first, which answers most yes/no queries on colliding
+/// grasps without a BVH descent and bounds the search for the earliest hit. On return it
+/// holds the triangle hit, if any.
+pub(crate) fn first_hit(
+    mesh: &TriMesh,
+    sweep: &SweptBox,
+    any: bool,
+    hint: &Cell<Option<u32>>,
+) -> Option<(f64, u32)> {
     let toi = |id: u32| {
         let tri = mesh.triangle(id);
         sweep.triangle_toi(&[tri.a, tri.b, tri.c])
     };
+    let hinted = hint
+        .get()
+        .filter(|&id| (id as usize) < mesh.indices().len())
+        .and_then(|id| Some((id, toi(id)?)));
     let axes = sweep.aabb_axes();
-    let best = if any {
+    let best = if let (true, Some(h)) = (any, hinted) {
+        Some(h)
+    } else if any {
         let mut found = None;
         mesh.bvh().traverse(|node| {
             if axes.toi_bound(node.mins(), node.maxs()).is_none() {
@@ -207,19 +229,26 @@ pub(crate) fn first_hit(mesh: &TriMesh, sweep: &SweptBox, any: bool) -> Option<(
         found
     } else {
         // Nearest-bound-first descent, pruning subtrees that cannot beat the best time so far;
-        // times are in [0, 1], so 2 means "no hit".
-        mesh.bvh().find_best(
-            2.0,
-            |node, _| axes.toi_bound(node.mins(), node.maxs()).unwrap_or(f64::MAX),
-            |id, _| toi(id),
-        )
+        // times are in [0, 1], so 2 means "no hit". A hinted hit at time 0 cannot be beaten.
+        match hinted {
+            Some((_, t)) if t <= 0.0 => hinted,
+            _ => mesh
+                .bvh()
+                .find_best(
+                    hinted.map_or(2.0, |(_, t)| t),
+                    |node, _| axes.toi_bound(node.mins(), node.maxs()).unwrap_or(f64::MAX),
+                    |id, _| toi(id),
+                )
+                .or(hinted),
+        }
     };
-    best.map(|(id, t)| (t, contact_point(sweep, t, &mesh.triangle(id))))
+    hint.set(best.map(|(id, _)| id).or(hint.get()));
+    best.map(|(id, t)| (t, id))
 }
 
 /// A point of the triangle where the box touches it at time `t` (falls back to the
 /// triangle's centroid if rounding leaves them a hair apart).
-fn contact_point(sweep: &SweptBox, t: f64, tri: &Triangle) -> Vector {
+pub(crate) fn contact_point(sweep: &SweptBox, t: f64, tri: &Triangle) -> Vector {
     let cuboid = Cuboid::new(Vector::new(sweep.h[0], sweep.h[1], sweep.h[2]));
     query::contact(&Pose::IDENTITY, tri, &sweep.pose_at(t), &cuboid, 1e-9)
         .ok()
