@@ -180,18 +180,32 @@ fn plan_pawn_fixture_with_defaults() {
     let (r, json) = plan_json(&pawn, &[]);
     assert_eq!(r.code, 0, "{}", r.stderr);
     let n = check_plan(&pawn, 1.0, &json);
-    assert!(n >= 1);
-    // The complete check rejects most top candidates of the pawn: either 5 are found or the
-    // round limit is reported.
-    if n < 5 {
-        assert_eq!(json["stop"], "round_limit");
-        assert!(
-            json["message"]
-                .as_str()
-                .unwrap()
-                .contains("round limit hit")
-        );
-    }
+    // The complete check rejects ~95% of the pawn's candidate pairs; checking down the ranking
+    // finds all 5 in the first round.
+    assert_eq!(n, 5);
+    assert_eq!(json["stop"], "found_top");
+    assert_eq!(json["counts"]["rounds"], 1);
+    let c = &json["counts"];
+    assert!(c["collision_rejected"].as_u64().unwrap() > 20, "{c}");
+    // Batches of 8 may check a few feasible grasps past the fifth, never fewer than 5.
+    let passed =
+        c["collision_checked"].as_u64().unwrap() - c["collision_rejected"].as_u64().unwrap();
+    assert!((5..5 + 8).contains(&passed), "{c}");
+
+    // The course's literal rule checks only the current top 5 per round and runs out of rounds.
+    let (r, course) = plan_json(&pawn, &["--check-depth", "top"]);
+    assert_eq!(r.code, 0, "{}", r.stderr);
+    let m = check_plan(&pawn, 1.0, &course);
+    let c = &course["counts"];
+    assert!(m < 5, "{c}");
+    assert_eq!(course["stop"], "round_limit");
+    assert_eq!(course["params"]["check_depth"], "top");
+    assert!(c["collision_checked"].as_u64().unwrap() <= 5 * c["rounds"].as_u64().unwrap());
+    // Its best grasp was drawn in round 1 like until-top's, so both agree on it.
+    assert_eq!(
+        course["grasps"][0]["contacts"],
+        json["grasps"][0]["contacts"]
+    );
     let p = &json["params"];
     assert_eq!(p["metric"], "robust-force-closure");
     assert_eq!(p["samples"], 1000);
@@ -201,6 +215,7 @@ fn plan_pawn_fixture_with_defaults() {
     assert_eq!(p["min_width"], 0.01);
     assert_eq!(p["max_width"], 0.04);
     assert_eq!(p["gripper"]["model"], "baxter-electric-narrow");
+    assert_eq!(p["check_depth"], "until-top");
     assert_eq!(json["counts"]["sampled"], 1000);
     assert!(json["mesh_report"]["flipped"].as_bool().unwrap());
     assert!(f(&json["grasps"][0]["score"]) > 0.0);
@@ -461,7 +476,8 @@ fn every_fixture_mesh_is_planned_or_refused_with_a_reason() {
             c => panic!("{rel}: exit {c}: {}", r.stderr),
         }
     }
-    assert!(planned >= 3, "only {planned} fixtures planned");
+    // Seven fit the 1-4 cm gripper with these small budgets; the rest are refused with reasons.
+    assert!(planned >= 7, "only {planned} fixtures planned");
 }
 
 #[test]

@@ -11,8 +11,8 @@ use super::progress::Bars;
 use super::{ModelArgs, OutputArgs, load_mesh};
 use crate::error::AppError;
 use crate::planner::{
-    CollisionKind, MetricKind, PlanConfig, PlanResult, PlanStop, PointSource, RhoChoice,
-    SamplerKind, gripper_for, plan,
+    CheckDepth, CollisionKind, MetricKind, PlanConfig, PlanResult, PlanStop, PointSource,
+    RhoChoice, SamplerKind, gripper_for, plan,
 };
 
 /// Arguments of `plan`.
@@ -68,6 +68,11 @@ pub struct PlannerArgs {
     /// Sampling rounds (the first included) before giving up.
     #[arg(long, default_value_t = 5)]
     pub max_rounds: usize,
+    /// How far down the ranking each round collision-checks: `top` is the course's rule (only
+    /// the current top N; resample when they collide), `until-top` keeps checking the next
+    /// best until N feasible grasps are found or the round's pool is exhausted.
+    #[arg(long, value_enum, default_value_t = CheckDepth::UntilTop)]
+    pub check_depth: CheckDepth,
 }
 
 /// Every parameter used.
@@ -97,6 +102,8 @@ pub struct ParamsJson {
     /// Table height (m, z in O): the mesh's lowest point.
     pub table_z: f64,
     pub max_rounds: usize,
+    /// `"top"` or `"until-top"` (see `--check-depth`).
+    pub check_depth: &'static str,
     pub seed: u64,
     /// How `normalized_score` is computed.
     pub normalization: &'static str,
@@ -203,6 +210,7 @@ pub fn config(
     cfg.max_width = max_width;
     cfg.min_height = pa.min_height;
     cfg.max_rounds = pa.max_rounds;
+    cfg.check_depth = pa.check_depth;
     cfg.seed = m.seed;
     cfg.gripper = gripper;
     Ok((cfg, widened))
@@ -308,6 +316,10 @@ pub fn run(args: Args) -> Result<(), AppError> {
             min_height: cfg.min_height,
             table_z: result.table_z,
             max_rounds: cfg.max_rounds,
+            check_depth: match cfg.check_depth {
+                CheckDepth::Top => "top",
+                CheckDepth::UntilTop => "until-top",
+            },
             seed: cfg.seed,
             normalization: if cfg.metric.higher_is_better() {
                 "score / best score among all scored candidates"

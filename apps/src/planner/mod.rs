@@ -63,6 +63,19 @@ pub enum RhoChoice {
     Value(f64),
 }
 
+/// How far down the ranked candidates a round collision-checks.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
+pub enum CheckDepth {
+    /// The course's literal rule: only the current top N are checked; the infeasible among
+    /// them are dropped and the next round resamples. On objects where most pairs collide (the
+    /// course pawn: ~95% of candidate pairs) this runs out of rounds with fewer than N grasps.
+    Top,
+    /// Keep checking down the ranking, best first, until N feasible grasps are found or the
+    /// scored pool is exhausted; only then resample. Same grasps as `top` whenever `top`
+    /// finds N, never fewer.
+    UntilTop,
+}
+
 /// Every parameter of a planning run.
 #[derive(Debug, Clone)]
 pub struct PlanConfig {
@@ -100,6 +113,8 @@ pub struct PlanConfig {
     pub min_height: f64,
     /// Rounds of sampling (the first included) before giving up.
     pub max_rounds: usize,
+    /// How far down the ranking each round collision-checks.
+    pub check_depth: CheckDepth,
     /// Master seed.
     pub seed: u64,
     /// The gripper.
@@ -131,6 +146,7 @@ impl PlanConfig {
             max_width: p.opening_max,
             min_height: 0.03,
             max_rounds: 5,
+            check_depth: CheckDepth::UntilTop,
             seed: 0,
             gripper,
         }
@@ -383,6 +399,23 @@ struct Scored {
     feasible: Option<Option<(usize, f64, Isometry3<f64>)>>,
 }
 
+/// How many of the top `n` non-rejected candidates of the pool are checked feasible.
+fn top_feasible(pool: &[Scored], n: usize, higher: bool) -> usize {
+    let mut order: Vec<usize> = (0..pool.len())
+        .filter(|&i| !matches!(pool[i].feasible, Some(None)))
+        .collect();
+    order.sort_by(|&a, &b| better((pool[a].score, a), (pool[b].score, b), higher));
+    order
+        .iter()
+        .take(n)
+        .filter(|&&i| matches!(pool[i].feasible, Some(Some(_))))
+        .count()
+}
+
+/// Candidates collision-checked per batch when checking down the ranking (a multiple of the
+/// usual thread counts; fixed so that counts are deterministic).
+const CHECK_BATCH: usize = 8;
+
 /// Runs the planner on `mesh`.
 ///
 /// # Errors
@@ -473,19 +506,36 @@ pub fn plan(
         }
         timing.score += ms(t);
 
-        // Rank the pool (rejected grasps excluded) and check the unchecked among the top.
+        // Rank the pool (rejected grasps excluded) and check the unchecked among the top; with
+        // `UntilTop`, repeat down the ranking until the top N are all feasible or the pool
+        // runs out. Batches have a fixed size so the counts do not depend on the thread count.
         let t = Instant::now();
-        let mut order: Vec<usize> = (0..pool.len())
-            .filter(|&i| !matches!(pool[i].feasible, Some(None)))
-            .collect();
-        order.sort_by(|&a, &b| better((pool[a].score, a), (pool[b].score, b), higher));
-        order.truncate(cfg.top);
-        let unchecked: Vec<usize> = order
-            .iter()
-            .copied()
-            .filter(|&i| pool[i].feasible.is_none())
-            .collect();
-        if !unchecked.is_empty() {
+        let mut feasible;
+        loop {
+            let mut order: Vec<usize> = (0..pool.len())
+                .filter(|&i| !matches!(pool[i].feasible, Some(None)))
+                .collect();
+            order.sort_by(|&a, &b| better((pool[a].score, a), (pool[b].score, b), higher));
+            let top = &order[..order.len().min(cfg.top)];
+            feasible = top.iter().filter(|&&i| pool[i].feasible.is_some()).count();
+            let unchecked: Vec<usize> = match cfg.check_depth {
+                CheckDepth::Top => top
+                    .iter()
+                    .copied()
+                    .filter(|&i| pool[i].feasible.is_none())
+                    .collect(),
+                // Past the top N too: at the usual rejection rates they are needed next.
+                CheckDepth::UntilTop if feasible < top.len() => order
+                    .iter()
+                    .copied()
+                    .filter(|&i| pool[i].feasible.is_none())
+                    .take(cfg.top.max(CHECK_BATCH))
+                    .collect(),
+                CheckDepth::UntilTop => Vec::new(),
+            };
+            if unchecked.is_empty() {
+                break;
+            }
             if object.is_none() {
                 object = Some(
                     ObjectGeometry::from_triangles(mesh.vertices(), mesh.triangles())
@@ -512,12 +562,12 @@ pub fn plan(
                 }
                 pool[i].feasible = Some(r);
             }
+            if cfg.check_depth == CheckDepth::Top {
+                feasible = top_feasible(&pool, cfg.top, higher);
+                break;
+            }
         }
         timing.collision += ms(t);
-        let feasible = order
-            .iter()
-            .filter(|&&i| matches!(pool[i].feasible, Some(Some(_))))
-            .count();
         if feasible >= cfg.top {
             stop = PlanStop::FoundTop;
             break;
