@@ -10,10 +10,10 @@
 //! - **Repair**: [`MeshSurface::from_raw`] welds vertices ([`weld_vertices`], tolerance
 //!   relative to the bounding box), drops degenerate and duplicate triangles, orients
 //!   consistently and flips meshes with negative signed volume.
-//! - **Queries** (parry3d-f64 inside, nalgebra outside): [`MeshSurface::project_point`]
-//!   (closest point, triangle, outward face or pseudo-normal), [`MeshSurface::cast_ray`],
-//!   [`MeshSurface::contains_point`] (closed meshes only), mass properties; and
-//!   friction-cone's [`Surface`](friction_cone::Surface) trait.
+//! - **Queries** (the crate's own compact BVH inside, nalgebra outside):
+//!   [`MeshSurface::project_point`] (closest point, triangle, outward face or pseudo-normal),
+//!   [`MeshSurface::cast_ray`], [`MeshSurface::contains_point`] (closed meshes only), mass
+//!   properties; and friction-cone's [`Surface`](friction_cone::Surface) trait.
 //! - **Sampling** (seeded): [`sample_vertices`], [`sample_surface`], the course's random
 //!   pairs [`sample_pairs`], and the antipodal sampler [`sample_antipodal`].
 //! - **Test shapes**: [`shapes`] builds closed boxes, cylinders, spheres, tori and a pawn.
@@ -52,6 +52,7 @@
 //! # Ok::<(), Box<dyn std::error::Error>>(())
 //! ```
 
+mod bvh;
 mod candidates;
 mod error;
 mod load;

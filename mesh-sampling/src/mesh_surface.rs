@@ -1,13 +1,12 @@
 //! The repaired, queryable mesh: projection, ray casting, containment.
 
 use std::path::Path;
+use std::sync::OnceLock;
 
 use friction_cone::{Surface, SurfaceError, SurfacePoint};
 use nalgebra::{Isometry3, Point3, Unit, Vector3};
-use parry3d_f64::math::Vector as GVec;
-use parry3d_f64::query::{PointQueryWithLocation, Ray, RayCast};
-use parry3d_f64::shape::{TriMesh, TriMeshFlags, TrianglePointLocation};
 
+use crate::bvh::{Bvh, Location};
 use crate::error::{MeshError, QueryError};
 use crate::load::{LoadOptions, load_raw};
 use crate::raw::RawMesh;
@@ -81,8 +80,9 @@ pub struct RayHit {
 /// A repaired triangle mesh of an object, in its frame O, ready for fast queries.
 ///
 /// Built by [`MeshSurface::load`] or [`MeshSurface::from_raw`], which repair the input and
-/// describe the result in a [`MeshReport`]. Queries run on a parry3d-f64 BVH; all inputs and
-/// outputs are nalgebra types in metres. Implements friction-cone's [`Surface`].
+/// describe the result in a [`MeshReport`]. Queries run on one compact BVH owned by the crate,
+/// built on the first query (loading and repair do not need it); all inputs and outputs are
+/// nalgebra types in metres. Implements friction-cone's [`Surface`].
 #[derive(Clone)]
 pub struct MeshSurface {
     vertices: Vec<Point3<f64>>,
@@ -97,7 +97,8 @@ pub struct MeshSurface {
     edge_normals: Vec<[Unit<Vector3<f64>>; 3]>,
     report: MeshReport,
     mass: MassProperties,
-    bvh: TriMesh,
+    /// Built on the first query: loading and repair (and reports, sampling) do not need it.
+    bvh: OnceLock<Bvh>,
 }
 
 impl std::fmt::Debug for MeshSurface {
@@ -107,14 +108,6 @@ impl std::fmt::Debug for MeshSurface {
             .field("mass", &self.mass)
             .finish_non_exhaustive()
     }
-}
-
-fn to_glam(p: &Point3<f64>) -> GVec {
-    GVec::new(p.x, p.y, p.z)
-}
-
-fn to_point(v: GVec) -> Point3<f64> {
-    Point3::new(v.x, v.y, v.z)
 }
 
 fn unit_or(v: Vector3<f64>, fallback: Unit<Vector3<f64>>) -> Unit<Vector3<f64>> {
@@ -258,7 +251,7 @@ impl MeshSurface {
             bounding_box,
         };
         let mass = MassProperties::compute(&vertices, &triangles, closed, &centre);
-        let bvh = Self::make_bvh(&vertices, &triangles)?;
+        let bvh = OnceLock::new();
         let alias = AliasTable::new(&areas);
         Ok(Self {
             vertices,
@@ -275,13 +268,9 @@ impl MeshSurface {
         })
     }
 
-    fn make_bvh(vertices: &[Point3<f64>], triangles: &[[u32; 3]]) -> Result<TriMesh, MeshError> {
-        TriMesh::with_flags(
-            vertices.iter().map(to_glam).collect(),
-            triangles.to_vec(),
-            TriMeshFlags::empty(),
-        )
-        .map_err(|_| MeshError::NoTriangles)
+    fn bvh(&self) -> &Bvh {
+        self.bvh
+            .get_or_init(|| Bvh::new(&self.vertices, &self.triangles))
     }
 
     /// What repair did and what the mesh is like now.
@@ -365,39 +354,24 @@ impl MeshSurface {
     /// ```
     pub fn project_point(&self, p_OQ: &Point3<f64>) -> Result<Projection, QueryError> {
         check_point(p_OQ)?;
-        let q = to_glam(p_OQ);
-        // Most queries are near the surface: a first search bounded to a few percent of the
-        // object prunes most of the tree; farther points fall back to the unbounded search.
-        let near = 0.05 * self.report.bounding_box.diagonal();
-        let found = self
-            .bvh
-            .project_local_point_and_get_location_with_max_dist(q, false, near)
-            .or_else(|| {
-                self.bvh
-                    .project_local_point_and_get_location_with_max_dist(q, false, f64::MAX)
-            });
-        let Some((proj, (tri, location))) = found else {
-            return Err(QueryError::NonFinitePoint { p: (*p_OQ).into() });
-        };
-        let t = tri as usize;
+        let found = self.bvh().closest_point(p_OQ);
+        let t = found.triangle as usize;
         let idx = self.triangles[t];
-        let (feature, n_out_O) = match location {
-            TrianglePointLocation::OnEdge(e, _) => {
+        let (feature, n_out_O) = match found.location {
+            Location::Edge(e) => {
                 let e = e as usize;
                 (
                     Feature::Edge([idx[e], idx[(e + 1) % 3]]),
                     self.edge_normals[t][e],
                 )
             }
-            TrianglePointLocation::OnVertex(v) => {
+            Location::Vertex(v) => {
                 let v = idx[v as usize];
                 (Feature::Vertex(v), self.vertex_normals[v as usize])
             }
-            TrianglePointLocation::OnFace(..) | TrianglePointLocation::OnSolid => {
-                (Feature::Face, self.face_normals[t])
-            }
+            Location::Face => (Feature::Face, self.face_normals[t]),
         };
-        let p_OS = to_point(proj.point);
+        let p_OS = found.point;
         let d = p_OQ - p_OS;
         let dist = d.norm();
         let signed_distance = if d.dot(&n_out_O) < 0.0 { -dist } else { dist };
@@ -455,18 +429,12 @@ impl MeshSurface {
         dir: &Vector3<f64>,
         max_distance: f64,
     ) -> Option<RayHit> {
-        let ray = Ray::new(to_glam(p_OR), GVec::new(dir.x, dir.y, dir.z));
-        let max = if max_distance.is_finite() {
-            max_distance
-        } else {
-            f64::MAX
-        };
-        let hit = self.bvh.cast_local_ray_and_get_normal(&ray, max, false)?;
-        let t = hit.subshape as usize;
+        let (tri, distance) = self.bvh().cast_ray(p_OR, dir, max_distance)?;
+        let t = tri as usize;
         let n_out_O = self.face_normals[t];
         Some(RayHit {
-            p_OH: p_OR + dir * hit.time_of_impact,
-            distance: hit.time_of_impact,
+            p_OH: p_OR + dir * distance,
+            distance,
             triangle: t,
             n_out_O,
             entering: n_out_O.dot(dir) < 0.0,
@@ -511,7 +479,7 @@ impl MeshSurface {
             signed_volume: signed_volume(&vertices, &self.triangles, &bounding_box.centre()),
             ..self.report
         };
-        let bvh = Self::make_bvh(&vertices, &self.triangles).unwrap_or_else(|_| self.bvh.clone());
+        let bvh = OnceLock::new();
         Self {
             triangles: self.triangles.clone(),
             colors: self.colors.clone(),

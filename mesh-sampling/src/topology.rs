@@ -55,7 +55,7 @@ pub(crate) struct EdgeUse {
     /// `(min vertex << 32) | max vertex`.
     pub key: u64,
     pub triangle: u32,
-    /// Local edge: 0 = (v0, v1), 1 = (v1, v2), 2 = (v2, v0), parry's edge numbering.
+    /// Local edge: 0 = (v0, v1), 1 = (v1, v2), 2 = (v2, v0), as the BVH numbers features.
     pub local: u8,
     /// Whether the triangle walks the edge from the smaller to the larger vertex index.
     pub forward: bool,

@@ -1,0 +1,724 @@
+//! The crate's own bounding-volume hierarchy over a mesh's triangles: closest points and rays.
+//!
+//! One compact tree serves projection, containment and ray casting, laid out for the cache
+//! rather than for generality. Nodes are four-wide: the boxes of four children in
+//! structure-of-arrays `f32` form (rounded outward and grown by a few ulps, so distances computed
+//! in `f32` never exceed the true ones), 128 bytes on two cache lines, so one visit tests four
+//! boxes at once. Leaves are runs of a few triangles whose data (`a`, `b - a`, `c - a`, unit
+//! normal, `f64`) is stored contiguously in leaf order. The build is binned SAH over triangle
+//! centroids (median splits for small nodes), collapsed from a binary tree.
+//!
+//! Closest point: leaves of a node are tested nearest first, then the nearest inner child is
+//! entered and the others are stacked with their distances; anything whose squared box
+//! distance exceeds the best so far is pruned, and a triangle is skipped when its plane alone
+//! is already farther. Ray casts use the same tree with slab tests, nearest entry first.
+
+use nalgebra::{Point3, Vector3};
+
+/// Leaves hold at most this many triangles unless the tree is too deep to split further.
+const LEAF_MAX: usize = 8;
+/// Nodes this small are split at the centroid median instead of by SAH.
+const SMALL: usize = 12;
+/// SAH bins per axis.
+const BINS: usize = 12;
+/// No node is split below this depth, so traversal stacks of this size cannot overflow.
+const MAX_DEPTH: usize = 60;
+/// Barycentric slack of the ray-triangle test, so a ray through a shared edge cannot slip
+/// between its two triangles by rounding (it is off by at most this fraction of an edge).
+const RAY_SLACK: f64 = 1e-10;
+
+/// Four children, as boxes in structure-of-arrays form (`min[axis][lane]`) so their
+/// distances are computed together; 128 bytes, two cache lines.
+#[derive(Clone, Copy, Debug)]
+#[repr(C, align(64))]
+struct Node4 {
+    min: [[f32; 4]; 3],
+    max: [[f32; 4]; 3],
+    /// Internal child: its node index. Leaf: first triangle (leaf order).
+    child: [u32; 4],
+    /// Zero for an internal child, else the leaf's triangle count. Unused lanes have an empty
+    /// box (`min = +inf`, `max = -inf`), so no query ever enters them.
+    count: [u32; 4],
+}
+
+impl Node4 {
+    const EMPTY: Self = Self {
+        min: [[f32::INFINITY; 4]; 3],
+        max: [[f32::NEG_INFINITY; 4]; 3],
+        child: [0; 4],
+        count: [0; 4],
+    };
+}
+
+/// A node of the binary tree the build makes before it is collapsed to four-wide nodes.
+#[derive(Clone, Copy)]
+struct BNode {
+    bounds: Aabb,
+    /// Leaf: first triangle. Internal: index of the left child (the right one follows its
+    /// subtree, stored in `right`).
+    first: u32,
+    right: u32,
+    /// Zero for an internal node.
+    count: u32,
+}
+
+/// A triangle as the inner loops read it: corner `a` and edges `b - a`, `c - a` (m), and the
+/// unit normal (zero for a degenerate triangle, which disables the plane early-out).
+#[derive(Clone, Copy, Debug)]
+struct Tri {
+    a: Vector3<f64>,
+    ab: Vector3<f64>,
+    ac: Vector3<f64>,
+    n: Vector3<f64>,
+}
+
+/// Which part of a triangle a closest point lies on; edges and vertices numbered locally
+/// (edge 0 = (v0, v1), 1 = (v1, v2), 2 = (v2, v0)).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub(crate) enum Location {
+    Vertex(u8),
+    Edge(u8),
+    Face,
+}
+
+/// A closest point found by [`Bvh::closest_point`].
+#[derive(Clone, Copy, Debug)]
+pub(crate) struct Closest {
+    /// Mesh triangle index.
+    pub triangle: u32,
+    pub point: Point3<f64>,
+    pub location: Location,
+}
+
+/// The hierarchy; see the module docs.
+#[derive(Clone, Debug)]
+pub(crate) struct Bvh {
+    /// Node 0 is the root.
+    nodes: Vec<Node4>,
+    /// Triangle data in leaf order.
+    tris: Vec<Tri>,
+    /// Mesh triangle index of each leaf-order triangle.
+    ids: Vec<u32>,
+}
+
+fn round_down(x: f64) -> f32 {
+    let f = x as f32;
+    if f64::from(f) > x { f.next_down() } else { f }
+}
+
+fn round_up(x: f64) -> f32 {
+    let f = x as f32;
+    if f64::from(f) < x { f.next_up() } else { f }
+}
+
+#[derive(Clone, Copy)]
+struct Aabb {
+    min: [f64; 3],
+    max: [f64; 3],
+}
+
+/// A triangle as the build sorts it: its box (rounded outward to `f32`), centroid, index.
+#[derive(Clone, Copy)]
+struct Prim {
+    min: [f32; 3],
+    max: [f32; 3],
+    centroid: [f32; 3],
+    id: u32,
+}
+
+struct Builder {
+    prims: Vec<Prim>,
+    nodes: Vec<BNode>,
+}
+
+/// Box and centroid bounds of a range of primitives, in `f32`.
+#[derive(Clone, Copy)]
+struct Bounds {
+    min: [f32; 3],
+    max: [f32; 3],
+    cmin: [f32; 3],
+    cmax: [f32; 3],
+}
+
+/// `min`/`max` without the NaN handling of `f32::min` (inputs are never NaN here), so they
+/// compile to single instructions in the build's hot loops.
+#[inline(always)]
+fn lo(a: f32, b: f32) -> f32 {
+    if b < a { b } else { a }
+}
+
+#[inline(always)]
+fn hi(a: f32, b: f32) -> f32 {
+    if b > a { b } else { a }
+}
+
+impl Bounds {
+    const EMPTY: Self = Self {
+        min: [f32::INFINITY; 3],
+        max: [f32::NEG_INFINITY; 3],
+        cmin: [f32::INFINITY; 3],
+        cmax: [f32::NEG_INFINITY; 3],
+    };
+
+    #[inline(always)]
+    fn add(&mut self, p: &Prim) {
+        for k in 0..3 {
+            self.min[k] = lo(self.min[k], p.min[k]);
+            self.max[k] = hi(self.max[k], p.max[k]);
+            self.cmin[k] = lo(self.cmin[k], p.centroid[k]);
+            self.cmax[k] = hi(self.cmax[k], p.centroid[k]);
+        }
+    }
+
+    #[inline(always)]
+    fn merge(&mut self, o: &Bounds) {
+        for k in 0..3 {
+            self.min[k] = lo(self.min[k], o.min[k]);
+            self.max[k] = hi(self.max[k], o.max[k]);
+            self.cmin[k] = lo(self.cmin[k], o.cmin[k]);
+            self.cmax[k] = hi(self.cmax[k], o.cmax[k]);
+        }
+    }
+
+    fn half_area(&self) -> f64 {
+        let d = [0, 1, 2].map(|k| f64::from(self.max[k]) - f64::from(self.min[k]));
+        if d[0] < 0.0 {
+            0.0
+        } else {
+            d[0] * d[1] + d[1] * d[2] + d[2] * d[0]
+        }
+    }
+
+    fn aabb(&self) -> Aabb {
+        Aabb {
+            min: self.min.map(f64::from),
+            max: self.max.map(f64::from),
+        }
+    }
+}
+
+/// The axis along which the centroids spread most.
+fn widest(bounds: &Bounds) -> usize {
+    let ext = [0, 1, 2].map(|k| bounds.cmax[k] - bounds.cmin[k]);
+    if ext[0] >= ext[1] && ext[0] >= ext[2] {
+        0
+    } else if ext[1] >= ext[2] {
+        1
+    } else {
+        2
+    }
+}
+
+impl Builder {
+    /// Builds the subtree of `prims[lo..hi]` (whose bounds are `bounds`) and returns its node
+    /// index.
+    fn node(&mut self, lo: usize, hi: usize, bounds: Bounds, depth: usize) -> u32 {
+        let count = hi - lo;
+        let me = self.nodes.len() as u32;
+        self.nodes.push(BNode {
+            bounds: bounds.aabb(),
+            first: lo as u32,
+            right: 0,
+            count: count as u32,
+        });
+        // Tiny nodes are leaves: a node visit costs more than a few triangle tests.
+        if count <= LEAF_MAX || depth >= MAX_DEPTH {
+            return me;
+        }
+        let split = if count <= SMALL {
+            None
+        } else {
+            self.sah_split(lo, hi, &bounds)
+        };
+        let (mid, lb, rb) = match split {
+            Some(split) => split,
+            // Small nodes (where binning costs more than it finds) and nodes whose centroids
+            // coincide: split at the median along the widest centroid extent.
+            None => {
+                let axis = widest(&bounds);
+                let mid = lo + count / 2;
+                self.prims[lo..hi].select_nth_unstable_by(count / 2, |a, b| {
+                    a.centroid[axis].total_cmp(&b.centroid[axis])
+                });
+                let (mut lb, mut rb) = (Bounds::EMPTY, Bounds::EMPTY);
+                self.prims[lo..mid].iter().for_each(|p| lb.add(p));
+                self.prims[mid..hi].iter().for_each(|p| rb.add(p));
+                (mid, lb, rb)
+            }
+        };
+        let left = self.node(lo, mid, lb, depth + 1);
+        let right = self.node(mid, hi, rb, depth + 1);
+        self.nodes[me as usize].first = left;
+        self.nodes[me as usize].right = right;
+        self.nodes[me as usize].count = 0;
+        me
+    }
+
+    /// Partitions `prims[lo..hi]` at the best binned-SAH plane across the axis of largest
+    /// centroid extent; returns the split index and both sides' bounds, or `None` when a leaf
+    /// is cheaper (small nodes) or no plane separates the centroids.
+    fn sah_split(
+        &mut self,
+        lo: usize,
+        hi: usize,
+        bounds: &Bounds,
+    ) -> Option<(usize, Bounds, Bounds)> {
+        let count = hi - lo;
+        let axis = widest(bounds);
+        let ext = [0, 1, 2].map(|k| bounds.cmax[k] - bounds.cmin[k]);
+        if ext[axis] <= 0.0 {
+            return None;
+        }
+        let scale = BINS as f32 / ext[axis];
+        let origin = bounds.cmin[axis];
+        let bin_of =
+            |p: &Prim| -> usize { (((p.centroid[axis] - origin) * scale) as usize).min(BINS - 1) };
+        let mut bins = [Bounds::EMPTY; BINS];
+        let mut bin_count = [0usize; BINS];
+        for p in &self.prims[lo..hi] {
+            let b = bin_of(p);
+            bin_count[b] += 1;
+            bins[b].add(p);
+        }
+        // Sweep from the right, then from the left.
+        let mut right = [Bounds::EMPTY; BINS];
+        let mut acc = Bounds::EMPTY;
+        for b in (1..BINS).rev() {
+            acc.merge(&bins[b]);
+            right[b] = acc;
+        }
+        let mut acc = Bounds::EMPTY;
+        let mut left_n = 0;
+        let mut best: Option<(f64, usize, Bounds)> = None; // (cost, bins left, left bounds)
+        for b in 0..BINS - 1 {
+            acc.merge(&bins[b]);
+            left_n += bin_count[b];
+            let right_n = count - left_n;
+            if left_n == 0 || right_n == 0 {
+                continue;
+            }
+            let cost = acc.half_area() * left_n as f64 + right[b + 1].half_area() * right_n as f64;
+            if best.is_none_or(|(c, _, _)| cost < c) {
+                best = Some((cost, b + 1, acc));
+            }
+        }
+        let (_, split_bin, left_bounds) = best?;
+        let slice = &mut self.prims[lo..hi];
+        let mut i = 0;
+        let mut j = slice.len();
+        while i < j {
+            if bin_of(&slice[i]) < split_bin {
+                i += 1;
+            } else {
+                j -= 1;
+                slice.swap(i, j);
+            }
+        }
+        Some((lo + i, left_bounds, right[split_bin]))
+    }
+}
+
+/// Closest point of a triangle to `p` (Ericson, Real-Time Collision Detection, 5.1.5), as an
+/// offset from `a`, with the feature it lies on.
+#[inline(always)]
+fn closest_on_triangle(ap: &Vector3<f64>, t: &Tri) -> (Vector3<f64>, Location) {
+    let (ab, ac) = (&t.ab, &t.ac);
+    let d1 = ab.dot(ap);
+    let d2 = ac.dot(ap);
+    if d1 <= 0.0 && d2 <= 0.0 {
+        return (Vector3::zeros(), Location::Vertex(0));
+    }
+    let bp = ap - ab;
+    let d3 = ab.dot(&bp);
+    let d4 = ac.dot(&bp);
+    if d3 >= 0.0 && d4 <= d3 {
+        return (*ab, Location::Vertex(1));
+    }
+    let vc = d1 * d4 - d3 * d2;
+    if vc <= 0.0 && d1 >= 0.0 && d3 <= 0.0 {
+        let v = d1 / (d1 - d3);
+        return (ab * v, Location::Edge(0));
+    }
+    let cp = ap - ac;
+    let d5 = ab.dot(&cp);
+    let d6 = ac.dot(&cp);
+    if d6 >= 0.0 && d5 <= d6 {
+        return (*ac, Location::Vertex(2));
+    }
+    let vb = d5 * d2 - d1 * d6;
+    if vb <= 0.0 && d2 >= 0.0 && d6 <= 0.0 {
+        let w = d2 / (d2 - d6);
+        return (ac * w, Location::Edge(2));
+    }
+    let va = d3 * d6 - d5 * d4;
+    if va <= 0.0 && d4 - d3 >= 0.0 && d5 - d6 >= 0.0 {
+        let w = (d4 - d3) / ((d4 - d3) + (d5 - d6));
+        return (ab + (ac - ab) * w, Location::Edge(1));
+    }
+    let denom = 1.0 / (va + vb + vc);
+    (ab * (vb * denom) + ac * (vc * denom), Location::Face)
+}
+
+/// Collapses the binary subtree at `b` into four-wide nodes; returns the node index.
+fn collapse(bin: &[BNode], b: usize, margin: f64, out: &mut Vec<Node4>) -> u32 {
+    let me = out.len();
+    out.push(Node4::EMPTY);
+    let node = &bin[b];
+    // Lanes: the grandchildren, or a child itself when it is a leaf; a leaf root is one lane.
+    let mut lanes: [usize; 4] = [usize::MAX; 4];
+    let mut n = 0;
+    if node.count > 0 {
+        lanes[0] = b;
+        n = 1;
+    } else {
+        for c in [node.first as usize, node.right as usize] {
+            let child = &bin[c];
+            if child.count > 0 {
+                lanes[n] = c;
+                n += 1;
+            } else {
+                lanes[n] = child.first as usize;
+                lanes[n + 1] = child.right as usize;
+                n += 2;
+            }
+        }
+    }
+    let mut built = Node4::EMPTY;
+    for (lane, &c) in lanes[..n].iter().enumerate() {
+        let child = &bin[c];
+        for k in 0..3 {
+            built.min[k][lane] = round_down(child.bounds.min[k] - margin);
+            built.max[k][lane] = round_up(child.bounds.max[k] + margin);
+        }
+        if child.count > 0 {
+            built.child[lane] = child.first;
+            built.count[lane] = child.count;
+        } else {
+            built.child[lane] = collapse(bin, c, margin, out);
+        }
+    }
+    out[me] = built;
+    me as u32
+}
+
+/// Squared distances (m^2) from `p` to the four boxes, in `f32` (boxes are grown so this never
+/// exceeds the true distance).
+#[inline(always)]
+#[allow(clippy::needless_range_loop)] // parallel arrays: indices say which lane is which
+fn box_distances2(node: &Node4, p: &[f32; 3]) -> [f32; 4] {
+    let mut d2 = [0.0f32; 4];
+    for k in 0..3 {
+        for lane in 0..4 {
+            let below = node.min[k][lane] - p[k];
+            let above = p[k] - node.max[k][lane];
+            let e = hi(hi(below, above), 0.0);
+            d2[lane] += e * e;
+        }
+    }
+    d2
+}
+
+/// Entry parameters of the ray into the four boxes (infinite when it misses or enters after
+/// `t_max`), in `f64`.
+#[inline(always)]
+fn box_entries(node: &Node4, o: &[f64; 3], inv: &[f64; 3], t_max: f64) -> [f64; 4] {
+    let mut t0 = [0.0f64; 4];
+    let mut t1 = [t_max; 4];
+    for k in 0..3 {
+        for lane in 0..4 {
+            let a = (f64::from(node.min[k][lane]) - o[k]) * inv[k];
+            let b = (f64::from(node.max[k][lane]) - o[k]) * inv[k];
+            // `min`/`max` drop the NaN of 0 * inf (a ray in a slab's plane), keeping t0/t1.
+            t0[lane] = t0[lane].max(a.min(b));
+            t1[lane] = t1[lane].min(a.max(b));
+        }
+    }
+    let mut out = [f64::INFINITY; 4];
+    for lane in 0..4 {
+        // An unused lane's box is inverted, which the slab test alone does not see.
+        if t0[lane] <= t1[lane] && node.min[0][lane] <= node.max[0][lane] {
+            out[lane] = t0[lane];
+        }
+    }
+    out
+}
+
+/// Lanes sorted by their non-negative `f32` key, ascending, without branches: the key's bits
+/// (which order like the values for non-negative floats) and the lane are packed into one
+/// integer and sorted with `min`/`max`, so no comparison is mispredicted.
+#[inline(always)]
+fn sorted_by_distance(key: &[f32; 4]) -> [usize; 4] {
+    let mut k = [0u64; 4];
+    for lane in 0..4 {
+        k[lane] = (u64::from(key[lane].to_bits()) << 2) | lane as u64;
+    }
+    let mut cas = |i: usize, j: usize| {
+        let (a, b) = (k[i], k[j]);
+        k[i] = a.min(b);
+        k[j] = a.max(b);
+    };
+    cas(0, 1);
+    cas(2, 3);
+    cas(0, 2);
+    cas(1, 3);
+    cas(1, 2);
+    k.map(|x| (x & 3) as usize)
+}
+
+/// Lanes sorted by key, ascending (four elements: a fixed sorting network).
+#[inline(always)]
+fn sorted_lanes<T: PartialOrd + Copy>(key: &[T; 4]) -> [usize; 4] {
+    let mut o = [0usize, 1, 2, 3];
+    let mut swap = |i: usize, j: usize| {
+        if key[o[j]] < key[o[i]] {
+            o.swap(i, j);
+        }
+    };
+    swap(0, 1);
+    swap(2, 3);
+    swap(0, 2);
+    swap(1, 3);
+    swap(1, 2);
+    o
+}
+
+/// Traversal stack capacity: at most three entries per level of four-wide nodes.
+const STACK: usize = 3 * MAX_DEPTH;
+
+impl Bvh {
+    /// Builds the tree; `triangles` must index `vertices` (checked by repair) and be non-empty.
+    pub fn new(vertices: &[Point3<f64>], triangles: &[[u32; 3]]) -> Self {
+        let mut prims = Vec::with_capacity(triangles.len());
+        let mut largest = 0.0f64;
+        for (id, t) in triangles.iter().enumerate() {
+            let [a, b, c] = t.map(|i| vertices[i as usize].coords);
+            let (lo, hi) = (a.inf(&b).inf(&c), a.sup(&b).sup(&c));
+            largest = largest.max(lo.amax()).max(hi.amax());
+            let m = (a + b + c) / 3.0;
+            prims.push(Prim {
+                min: [lo.x, lo.y, lo.z].map(round_down),
+                max: [hi.x, hi.y, hi.z].map(round_up),
+                centroid: [m.x as f32, m.y as f32, m.z as f32],
+                id: id as u32,
+            });
+        }
+        let mut root = Bounds::EMPTY;
+        prims.iter().for_each(|p| root.add(p));
+        let mut builder = Builder {
+            prims,
+            nodes: Vec::with_capacity(triangles.len()),
+        };
+        builder.node(0, triangles.len(), root, 0);
+        let Builder { prims, nodes } = builder;
+        let ids: Vec<u32> = prims.iter().map(|p| p.id).collect();
+        // Boxes grow by a few f32 ulps of the largest coordinate, so that distances computed
+        // in f32 from a rounded query point never exceed the true distance to the true box.
+        let margin = 8.0 * f64::from(f32::EPSILON) * largest;
+        let mut nodes4 = Vec::with_capacity(nodes.len() / 3 + 1);
+        collapse(&nodes, 0, margin, &mut nodes4);
+        let tris = ids
+            .iter()
+            .map(|&t| {
+                let [a, b, c] = triangles[t as usize].map(|i| vertices[i as usize].coords);
+                let (ab, ac) = (b - a, c - a);
+                let n = ab.cross(&ac);
+                let len = n.norm();
+                Tri {
+                    a,
+                    ab,
+                    ac,
+                    n: if len > 0.0 { n / len } else { Vector3::zeros() },
+                }
+            })
+            .collect();
+        Self {
+            nodes: nodes4,
+            tris,
+            ids,
+        }
+    }
+
+    /// The closest point of the mesh to `p` (finite), its triangle and feature.
+    pub fn closest_point(&self, p: &Point3<f64>) -> Closest {
+        let pf = [p.x as f32, p.y as f32, p.z as f32];
+        let pv = p.coords;
+        let mut best_d2 = f64::INFINITY;
+        // Boxes are entered while their f32 distance is within this of the best: a relative
+        // slack far above f32 rounding, so no box that may hold the answer is skipped.
+        let mut prune = f32::MAX;
+        let mut best = (0usize, Vector3::zeros(), Location::Vertex(0));
+        let mut stack = [(0u32, 0.0f32); STACK];
+        let mut top = 0usize;
+        let mut node = 0u32;
+        loop {
+            let n = &self.nodes[node as usize];
+            let d2 = box_distances2(n, &pf);
+            let order = sorted_by_distance(&d2);
+            let mut descend = None;
+            for &lane in order.iter().rev() {
+                if d2[lane] > prune {
+                    continue;
+                }
+                if n.count[lane] > 0 {
+                    continue;
+                }
+                if let Some(prev) = descend.replace((n.child[lane], d2[lane])) {
+                    stack[top] = prev;
+                    top += 1;
+                }
+            }
+            for &lane in &order {
+                if d2[lane] > prune {
+                    break;
+                }
+                let count = n.count[lane] as usize;
+                if count == 0 {
+                    continue;
+                }
+                let first = n.child[lane] as usize;
+                for (k, t) in self.tris[first..first + count].iter().enumerate() {
+                    let ap = pv - t.a;
+                    let plane = t.n.dot(&ap);
+                    if plane * plane >= best_d2 {
+                        continue;
+                    }
+                    let (offset, location) = closest_on_triangle(&ap, t);
+                    let d2 = (ap - offset).norm_squared();
+                    if d2 < best_d2 {
+                        best_d2 = d2;
+                        prune = ((d2 * (1.0 + 1e-5)) as f32).min(f32::MAX);
+                        best = (first + k, offset, location);
+                    }
+                }
+            }
+            match descend {
+                Some((child, d)) if d <= prune => {
+                    node = child;
+                    continue;
+                }
+                _ => {}
+            }
+            // Pop the next subtree that can still hold a closer point.
+            let mut next = None;
+            while top > 0 {
+                top -= 1;
+                let (child, d) = stack[top];
+                if d <= prune {
+                    next = Some(child);
+                    break;
+                }
+            }
+            match next {
+                Some(child) => node = child,
+                None => break,
+            }
+        }
+        if best_d2 == f64::INFINITY {
+            // Only for points so far away (beyond about 1e19 m) that the f32 box distances
+            // overflow: test every triangle.
+            for (k, t) in self.tris.iter().enumerate() {
+                let ap = pv - t.a;
+                let (offset, location) = closest_on_triangle(&ap, t);
+                let d2 = (ap - offset).norm_squared();
+                if d2 < best_d2 || k == 0 {
+                    best_d2 = d2;
+                    best = (k, offset, location);
+                }
+            }
+        }
+        let (k, offset, location) = best;
+        Closest {
+            triangle: self.ids[k],
+            point: Point3::from(self.tris[k].a + offset),
+            location,
+        }
+    }
+
+    /// The first triangle hit by the ray `o + t d`, `0 <= t <= t_max`, from either side:
+    /// `(mesh triangle, t)`.
+    pub fn cast_ray(&self, o: &Point3<f64>, d: &Vector3<f64>, t_max: f64) -> Option<(u32, f64)> {
+        let oq = [o.x, o.y, o.z];
+        let inv = [1.0 / d.x, 1.0 / d.y, 1.0 / d.z];
+        // Finite, so that unused lanes (entry +inf) are never entered.
+        let mut best_t = t_max.min(f64::MAX);
+        let mut best: Option<usize> = None;
+        let mut stack = [(0u32, 0.0f64); STACK];
+        let mut top = 0usize;
+        let mut node = 0u32;
+        loop {
+            let n = &self.nodes[node as usize];
+            let entry = box_entries(n, &oq, &inv, best_t);
+            let order = sorted_lanes(&entry);
+            let mut descend = None;
+            for &lane in order.iter().rev() {
+                if entry[lane] > best_t || n.count[lane] > 0 {
+                    continue;
+                }
+                if let Some(prev) = descend.replace((n.child[lane], entry[lane])) {
+                    stack[top] = prev;
+                    top += 1;
+                }
+            }
+            for &lane in &order {
+                if entry[lane] > best_t {
+                    break;
+                }
+                let count = n.count[lane] as usize;
+                if count == 0 {
+                    continue;
+                }
+                let first = n.child[lane] as usize;
+                for (k, t) in self.tris[first..first + count].iter().enumerate() {
+                    if let Some(hit) = ray_triangle(&o.coords, d, t, best_t) {
+                        best_t = hit;
+                        best = Some(first + k);
+                    }
+                }
+            }
+            match descend {
+                Some((child, t)) if t <= best_t => {
+                    node = child;
+                    continue;
+                }
+                _ => {}
+            }
+            let mut next = None;
+            while top > 0 {
+                top -= 1;
+                let (child, t) = stack[top];
+                if t <= best_t {
+                    next = Some(child);
+                    break;
+                }
+            }
+            match next {
+                Some(child) => node = child,
+                None => break,
+            }
+        }
+        best.map(|k| (self.ids[k], best_t))
+    }
+}
+
+/// Moeller-Trumbore, both sides; the hit parameter if it lies in `[0, t_max]`.
+#[inline(always)]
+fn ray_triangle(o: &Vector3<f64>, d: &Vector3<f64>, t: &Tri, t_max: f64) -> Option<f64> {
+    let p = d.cross(&t.ac);
+    let det = t.ab.dot(&p);
+    if det == 0.0 || !det.is_finite() {
+        return None;
+    }
+    let inv = 1.0 / det;
+    let s = o - t.a;
+    let u = s.dot(&p) * inv;
+    if !(-RAY_SLACK..=1.0 + RAY_SLACK).contains(&u) {
+        return None;
+    }
+    let q = s.cross(&t.ab);
+    let v = d.dot(&q) * inv;
+    if v < -RAY_SLACK || u + v > 1.0 + RAY_SLACK {
+        return None;
+    }
+    let hit = t.ac.dot(&q) * inv;
+    (hit >= 0.0 && hit <= t_max).then_some(hit)
+}
