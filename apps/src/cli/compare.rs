@@ -6,6 +6,7 @@ use std::collections::BTreeMap;
 use std::fmt::Write as _;
 use std::time::Instant;
 
+use grasp_sim::{ColliderChoice, ObjectModel, Protocol, SimGrasp, simulate};
 use mesh_sampling::MeshSurface;
 use rayon::prelude::*;
 use serde::Serialize;
@@ -13,6 +14,7 @@ use serde::Serialize;
 use super::json::{MeshReportJson, p3};
 use super::plan::{PlannerArgs, config, stop_message};
 use super::progress::Bars;
+use super::simulate::ColliderArg;
 use super::{ModelArgs, OutputArgs, load_mesh};
 use crate::error::AppError;
 use crate::planner::{
@@ -27,8 +29,60 @@ pub struct Args {
     pub model: ModelArgs,
     #[command(flatten)]
     pub planner: PlannerArgs,
+    /// Run physics trials (grasp-sim) of every planned grasp and, per metric, correlate its
+    /// scores with the simulated success rates (Spearman, 95% interval).
+    #[arg(long)]
+    pub simulate: bool,
+    /// Physics trials per grasp with `--simulate`.
+    #[arg(long, default_value_t = 20)]
+    pub trials: usize,
+    /// Object collider of the trials with `--simulate`.
+    #[arg(long, value_enum, default_value = "decomposition")]
+    pub collider: ColliderArg,
     #[command(flatten)]
     pub output: OutputArgs,
+}
+
+/// A grasp's simulated outcome.
+#[derive(Debug, Clone, Copy, Serialize)]
+pub struct SimRowJson {
+    /// Successful trials.
+    pub successes: usize,
+    /// Valid trials (invalid ones do not count).
+    pub valid: usize,
+    /// `successes / valid` (`null` when no trial was valid).
+    pub rate: Option<f64>,
+    /// Wilson 95% interval of the rate.
+    pub wilson_95: (f64, f64),
+}
+
+/// One metric's agreement with the simulation.
+#[derive(Debug, Serialize)]
+pub struct SimCorrelationJson {
+    /// Spearman's rho between the metric's goodness and the simulated success rate.
+    pub rho: Option<f64>,
+    /// Its 95% interval (Fisher z).
+    pub ci_95: Option<(f64, f64)>,
+    /// Grasps in the correlation (distinct planned grasps with a valid trial).
+    pub n: usize,
+    /// Why there is no correlation, when there is none (e.g. constant scores).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub reason: Option<String>,
+}
+
+/// The physics trials of `--simulate`.
+#[derive(Debug, Serialize)]
+pub struct SimulationJson {
+    /// Trials per grasp.
+    pub trials: usize,
+    /// `"decomposition"` or `"mesh"`.
+    pub collider: &'static str,
+    /// Object mass (kg), the same as the gravity metric's.
+    pub mass: f64,
+    /// Distinct grasps simulated (a grasp planned by several metrics runs once).
+    pub grasps: usize,
+    /// Per metric, over all distinct planned grasps.
+    pub correlations: BTreeMap<&'static str, SimCorrelationJson>,
 }
 
 /// One row of the course's table.
@@ -48,6 +102,9 @@ pub struct RowJson {
     pub contacts: [[f64; 3]; 2],
     /// First feasible roll index.
     pub roll_index: usize,
+    /// The physics trials of this grasp (`--simulate`).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub simulated: Option<SimRowJson>,
 }
 
 /// How far the metrics agree.
@@ -74,6 +131,9 @@ pub struct CompareJson {
     /// Per metric, why its planning run stopped.
     pub stops: BTreeMap<&'static str, String>,
     pub agreement: AgreementJson,
+    /// Physics trials and each metric's correlation with them (`--simulate`).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub simulation: Option<SimulationJson>,
     #[serde(skip_serializing_if = "Option::is_none")]
     pub timing_ms: Option<f64>,
 }
@@ -174,6 +234,7 @@ pub fn run(args: Args) -> Result<(), AppError> {
     };
 
     let mut table = Vec::new();
+    let mut poses: Vec<(nalgebra::Isometry3<f64>, f64)> = Vec::new();
     let mut stops = BTreeMap::new();
     let mut any = false;
     for &kind in &MetricKind::ALL {
@@ -193,10 +254,17 @@ pub fn run(args: Args) -> Result<(), AppError> {
                 scores: score_all(&g.candidate),
                 contacts: g.candidate.contacts.map(|c| p3(&c.p_OS)),
                 roll_index: g.roll_index,
+                simulated: None,
             });
+            poses.push((g.X_OG, g.candidate.width));
         }
     }
     bars.finish();
+    let simulation = if args.simulate {
+        Some(simulate_rows(&args, &mesh, &base, &mut table, &poses)?)
+    } else {
+        None
+    };
 
     // The common pool: the planner's first round.
     let samples = sample_points(&mesh, &base).map_err(|e| AppError::BadInput(e.0))?;
@@ -251,6 +319,7 @@ pub fn run(args: Args) -> Result<(), AppError> {
         table,
         stops,
         agreement,
+        simulation,
         timing_ms: (!args.output.no_timing).then(|| t0.elapsed().as_secs_f64() * 1e3),
     };
     args.output.write_json(&out)?;
@@ -262,6 +331,109 @@ pub fn run(args: Args) -> Result<(), AppError> {
         )));
     }
     Ok(())
+}
+
+/// Simulates every distinct planned grasp, fills the rows' `simulated`, and correlates each
+/// metric's goodness with the success rates over the distinct grasps.
+fn simulate_rows(
+    args: &Args,
+    mesh: &MeshSurface,
+    cfg: &PlanConfig,
+    table: &mut [RowJson],
+    poses: &[(nalgebra::Isometry3<f64>, f64)],
+) -> Result<SimulationJson, AppError> {
+    let choice = match args.collider {
+        ColliderArg::Decomposition => ColliderChoice::Decomposition,
+        ColliderArg::Mesh => ColliderChoice::Mesh,
+    };
+    let object = ObjectModel::from_mesh(mesh, choice)
+        .map_err(|e| AppError::BadInput(format!("--simulate: {e}")))?;
+    let protocol = Protocol {
+        trials: args.trials,
+        object_mass: cfg.mass,
+        half_step_rerun: false,
+        ..Protocol::default()
+    };
+    protocol
+        .validate()
+        .map_err(|e| AppError::BadInput(format!("--simulate: {e}")))?;
+    // Distinct grasps in order of first appearance; each gets its own seed.
+    let mut distinct: Vec<usize> = Vec::new();
+    let mut of_row = Vec::with_capacity(table.len());
+    for (i, row) in table.iter().enumerate() {
+        let same = distinct
+            .iter()
+            .position(|&j| table[j].contacts == row.contacts);
+        of_row.push(same.unwrap_or_else(|| {
+            distinct.push(i);
+            distinct.len() - 1
+        }));
+    }
+    let mut sims = Vec::with_capacity(distinct.len());
+    for (u, &i) in distinct.iter().enumerate() {
+        let (X_OG, width) = poses[i];
+        let grasp = SimGrasp::new(X_OG, width)
+            .map_err(|e| AppError::Failure(format!("grasp {}: {e}", i + 1)))?;
+        let s = simulate(
+            &grasp,
+            &object,
+            &cfg.gripper,
+            &protocol,
+            sub_seed(args.model.seed, 1000 + u as u64),
+        )
+        .map_err(|e| AppError::Failure(format!("simulating grasp {}: {e}", i + 1)))?;
+        sims.push(SimRowJson {
+            successes: s.successes,
+            valid: s.valid(),
+            rate: s.success_rate(),
+            wilson_95: s.wilson_95,
+        });
+    }
+    for (row, &u) in table.iter_mut().zip(&of_row) {
+        row.simulated = Some(sims[u]);
+    }
+    let correlations = MetricKind::ALL
+        .iter()
+        .map(|&kind| {
+            let (scores, rates): (Vec<f64>, Vec<f64>) = distinct
+                .iter()
+                .zip(&sims)
+                .filter_map(|(&i, sim)| {
+                    let g = goodness(
+                        kind,
+                        table[i].scores.get(kind.cli_name()).copied().flatten(),
+                    );
+                    Some((if g.is_finite() { g } else { f64::MIN }, sim.rate?))
+                })
+                .unzip();
+            let n = scores.len();
+            let json = match grasp_sim::spearman(&scores, &rates) {
+                Ok(r) => SimCorrelationJson {
+                    rho: Some(r.rho),
+                    ci_95: Some(r.ci_95),
+                    n,
+                    reason: None,
+                },
+                Err(e) => SimCorrelationJson {
+                    rho: None,
+                    ci_95: None,
+                    n,
+                    reason: Some(e.to_string()),
+                },
+            };
+            (kind.cli_name(), json)
+        })
+        .collect();
+    Ok(SimulationJson {
+        trials: args.trials,
+        collider: match args.collider {
+            ColliderArg::Decomposition => "decomposition",
+            ColliderArg::Mesh => "mesh",
+        },
+        mass: cfg.mass,
+        grasps: distinct.len(),
+        correlations,
+    })
 }
 
 /// Failures rank below every real score but must stay finite for the rank arithmetic.
@@ -282,6 +454,9 @@ fn summary(out: &CompareJson) -> String {
     for n in names {
         let _ = write!(s, " {:>12}", short(n));
     }
+    if out.simulation.is_some() {
+        let _ = write!(s, " {:>16}", "simulated");
+    }
     s.push('\n');
     for r in &out.table {
         let _ = write!(
@@ -299,7 +474,39 @@ fn summary(out: &CompareJson) -> String {
                 }
             }
         }
+        if let Some(sim) = r.simulated {
+            let _ = write!(s, " {:>9}/{:<3}", sim.successes, sim.valid);
+            if let Some(rate) = sim.rate {
+                let _ = write!(s, " {rate:.2}");
+            }
+        }
         s.push('\n');
+    }
+    if let Some(sim) = &out.simulation {
+        let _ = writeln!(
+            s,
+            "\nSpearman rank correlation of each metric with the simulated success rate \
+             ({} distinct grasps, {} trials each, {} collider):",
+            sim.grasps, sim.trials, sim.collider
+        );
+        for (m, c) in &sim.correlations {
+            match (c.rho, c.ci_95) {
+                (Some(rho), Some((lo, hi))) => {
+                    let _ = writeln!(
+                        s,
+                        "  {m:<22} {rho:>6.3}  95% [{lo:.3}, {hi:.3}]  n = {}",
+                        c.n
+                    );
+                }
+                _ => {
+                    let _ = writeln!(
+                        s,
+                        "  {m:<22}      -  ({})",
+                        c.reason.as_deref().unwrap_or("no correlation")
+                    );
+                }
+            }
+        }
     }
     let _ = writeln!(
         s,

@@ -1,0 +1,147 @@
+//! End-to-end tests of `baxter-grasp simulate` on a generated box and hand-written grasps in
+//! the `plan --json` format.
+
+use std::path::{Path, PathBuf};
+use std::process::Command;
+
+use mesh_sampling::shapes;
+use nalgebra::{Isometry3, Translation3, UnitQuaternion, Vector3};
+use serde_json::{Value, json};
+
+const BIN: &str = env!("CARGO_BIN_EXE_baxter-grasp");
+
+fn scratch(name: &str) -> PathBuf {
+    let dir = std::env::temp_dir().join(format!("simulate_cli_{}_{name}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    dir
+}
+
+/// A 3.5 x 3.5 x 6 cm box as an OBJ file, centred at O's origin.
+fn write_box(dir: &Path) -> PathBuf {
+    let raw = shapes::cuboid(Vector3::new(0.035, 0.035, 0.06)).unwrap();
+    let mut text = String::new();
+    for p in &raw.positions {
+        text += &format!("v {} {} {}\n", p.x, p.y, p.z);
+    }
+    for t in &raw.triangles {
+        text += &format!("f {} {} {}\n", t[0] + 1, t[1] + 1, t[2] + 1);
+    }
+    let path = dir.join("box.obj");
+    std::fs::write(&path, text).unwrap();
+    path
+}
+
+/// A grasp at the box centre from above, pitched by `pitch` (rad) about G's x, as `plan` writes it.
+fn grasp_json(pitch: f64) -> Value {
+    let X_OG = Isometry3::from_parts(
+        Translation3::identity(),
+        UnitQuaternion::from_euler_angles(std::f64::consts::PI, 0.0, 0.0)
+            * UnitQuaternion::from_euler_angles(pitch, 0.0, 0.0),
+    );
+    let m = X_OG.to_homogeneous();
+    let rows: Vec<Vec<f64>> = (0..4)
+        .map(|r| (0..4).map(|c| m[(r, c)]).collect())
+        .collect();
+    json!({ "width": 0.035 / pitch.cos(), "X_OG": rows, "score": 1.0 })
+}
+
+fn run(args: &[&str]) -> (i32, String, String) {
+    let out = Command::new(BIN)
+        .args(args)
+        .output()
+        .expect("run baxter-grasp");
+    (
+        out.status.code().unwrap_or(-1),
+        String::from_utf8_lossy(&out.stdout).into_owned(),
+        String::from_utf8_lossy(&out.stderr).into_owned(),
+    )
+}
+
+#[test]
+fn simulate_reports_success_rates_per_grasp() {
+    let dir = scratch("rates");
+    let mesh = write_box(&dir);
+    let grasps = dir.join("grasps.json");
+    let plan = json!({ "grasps": [grasp_json(0.0), grasp_json(40f64.to_radians())] });
+    std::fs::write(&grasps, plan.to_string()).unwrap();
+    let out = dir.join("sim.json");
+    let (code, stdout, stderr) = run(&[
+        "simulate",
+        "--mesh",
+        mesh.to_str().unwrap(),
+        "--grasps",
+        grasps.to_str().unwrap(),
+        "--trials",
+        "4",
+        "--seed",
+        "3",
+        "--json",
+        out.to_str().unwrap(),
+    ]);
+    assert_eq!(code, 0, "{stdout}\n{stderr}");
+    assert!(
+        stdout.contains("grasp 0: width 0.0350 m, 4 / 4 held"),
+        "{stdout}"
+    );
+    let v: Value = serde_json::from_str(&std::fs::read_to_string(&out).unwrap()).unwrap();
+    assert_eq!(v["collider"], "decomposition");
+    let ratio = v["decomposition_volume_ratio"].as_f64().unwrap();
+    assert!(
+        (ratio - 1.0).abs() < 0.02,
+        "a box decomposes into itself: {ratio}"
+    );
+    let g = &v["grasps"];
+    assert_eq!(g[0]["successes"], 4);
+    assert_eq!(g[0]["half_step"]["successes"], 4);
+    assert_eq!(g[0]["half_step"]["agrees"], true);
+    assert_eq!(g[0]["wilson_95"][1], 1.0);
+    assert_eq!(g[1]["successes"], 0);
+    assert_eq!(g[1]["failure_modes"]["approach_collision"], 4);
+    // Same seed, same output.
+    let again = dir.join("again.json");
+    let (code, ..) = run(&[
+        "simulate",
+        "--mesh",
+        mesh.to_str().unwrap(),
+        "--grasps",
+        grasps.to_str().unwrap(),
+        "--trials",
+        "4",
+        "--seed",
+        "3",
+        "--json",
+        again.to_str().unwrap(),
+    ]);
+    assert_eq!(code, 0);
+    assert_eq!(std::fs::read(&out).unwrap(), std::fs::read(&again).unwrap());
+}
+
+#[test]
+fn simulate_refuses_bad_grasp_files_and_widths() {
+    let dir = scratch("bad");
+    let mesh = write_box(&dir);
+    let grasps = dir.join("grasps.json");
+    std::fs::write(&grasps, r#"{"candidates": []}"#).unwrap();
+    let args = |g: &Path| {
+        vec![
+            "simulate".to_string(),
+            "--mesh".into(),
+            mesh.to_str().unwrap().into(),
+            "--grasps".into(),
+            g.to_str().unwrap().into(),
+            "--trials".into(),
+            "2".into(),
+            "--no-half-step".into(),
+        ]
+    };
+    let a = args(&grasps);
+    let (code, _, stderr) = run(&a.iter().map(String::as_str).collect::<Vec<_>>());
+    assert_eq!(code, 2);
+    assert!(stderr.contains("`grasps` array"), "{stderr}");
+    let mut wide = grasp_json(0.0);
+    wide["width"] = json!(0.08);
+    std::fs::write(&grasps, json!({ "grasps": [wide] }).to_string()).unwrap();
+    let (code, _, stderr) = run(&a.iter().map(String::as_str).collect::<Vec<_>>());
+    assert_eq!(code, 2);
+    assert!(stderr.contains("grasp width must be within"), "{stderr}");
+}
