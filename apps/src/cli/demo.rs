@@ -1,0 +1,515 @@
+//! `demo`: the whole system with no files and no robot. A pawn-like object and a red cube on a
+//! table in front of the simulated Baxter; the cube is located in a rendered hand-camera image
+//! (camera pose from the arm's FK and the hand-camera mount), grasps are planned for both, and
+//! the left arm picks and places each. Prints a short report with per-stage timings and writes
+//! pictures and the JSON report to an output folder.
+
+use std::fmt::Write as _;
+use std::path::{Path, PathBuf};
+use std::time::Instant;
+
+use baxter_driver::{Arm, ObjectShape, Robot, SimBaxter, SimConfig, SimObject};
+use cube_vision::render::{self, Light, Noise, Scene, Solid, Table};
+use cube_vision::{ColorTarget, LocateConfig};
+use mesh_sampling::{MeshSurface, RepairOptions, shapes};
+use nalgebra::{Isometry3, Point3, Vector3};
+use serde::Serialize;
+
+use super::json::rows4;
+use super::pick::locate_cube;
+use super::plan::stop_message;
+use super::svg::plan_picture;
+use crate::error::AppError;
+use crate::pick::backend::{FaultySim, sim_object};
+use crate::pick::error::PickError;
+use crate::pick::grasps::from_plan;
+use crate::pick::motion::pointing_down;
+use crate::pick::report::{ExecutionJson, PlacementJson};
+use crate::pick::run::{PickSetup, pick_on};
+use crate::pick::svg::PathPicture;
+use crate::planner::{
+    MetricKind, NoProgress, PlanConfig, PlanResult, SamplerKind, gripper_for, plan,
+};
+
+/// Arguments of `demo`.
+#[derive(Debug, clap::Args)]
+pub struct Args {
+    /// Folder for the pictures and the JSON report (created if missing).
+    #[arg(long, default_value = "baxter-grasp-demo")]
+    pub out: PathBuf,
+    /// Seed of every random choice (same seed, same run).
+    #[arg(long, default_value_t = 0)]
+    pub seed: u64,
+    /// No report on standard output.
+    #[arg(long)]
+    pub quiet: bool,
+    /// Height of the built-in pawn (m).
+    #[arg(long, default_value_t = PAWN_HEIGHT, allow_negative_numbers = true)]
+    pub pawn_height: f64,
+    /// Grasps planned per object.
+    #[arg(long, default_value_t = 5)]
+    pub top: usize,
+    /// Grasps executed at most per object.
+    #[arg(long, default_value_t = 5)]
+    pub max_attempts: usize,
+}
+
+/// Table top height (m, base).
+const TABLE_Z: f64 = -0.2;
+/// Pawn height (m), the course pawn's.
+const PAWN_HEIGHT: f64 = 0.15;
+/// Cube edge (m).
+const CUBE: f64 = 0.05;
+/// Where the pawn's base centre stands (m, base).
+const PAWN_XY: [f64; 2] = [0.70, 0.30];
+/// Where the cube's centre is (m, base).
+const CUBE_XY: [f64; 2] = [0.62, 0.02];
+/// Cube yaw (rad).
+const CUBE_YAW: f64 = 0.35;
+
+/// One stage's line in the report.
+#[derive(Debug, Clone, Serialize)]
+pub struct StageJson {
+    /// Stage name.
+    pub stage: &'static str,
+    /// Wall time (ms).
+    pub ms: f64,
+    /// What it found or did.
+    pub detail: String,
+}
+
+/// One object's pick in the report.
+#[derive(Debug, Serialize)]
+pub struct ObjectJson {
+    /// Name.
+    pub name: &'static str,
+    /// Grasps planned.
+    pub planned: usize,
+    /// Pose used for planning the motion, 4x4 row-major.
+    #[allow(non_snake_case)]
+    pub X_BO: [[f64; 4]; 4],
+    /// Chosen, rejected, waypoints, gripper events.
+    #[serde(flatten)]
+    pub execution: ExecutionJson,
+    /// Where it ended.
+    pub placement: PlacementJson,
+    /// The pick's error, if any.
+    pub error: Option<String>,
+}
+
+/// The demo's JSON report.
+#[derive(Debug, Serialize)]
+pub struct DemoJson {
+    /// Stages in order.
+    pub stages: Vec<StageJson>,
+    /// The two picks.
+    pub objects: Vec<ObjectJson>,
+    /// Located cube centre (m, base) and its error against the truth (m).
+    pub cube_located: [f64; 3],
+    /// Location error (m).
+    pub cube_location_error_m: f64,
+    /// Whether both objects ended within 1 cm of their targets.
+    pub success: bool,
+    /// Files written.
+    pub files: Vec<String>,
+    /// Total wall time (ms).
+    pub total_ms: f64,
+}
+
+fn ms(t: Instant) -> f64 {
+    t.elapsed().as_secs_f64() * 1e3
+}
+
+fn mesh(
+    raw: Result<mesh_sampling::RawMesh, mesh_sampling::ShapeError>,
+) -> Result<MeshSurface, AppError> {
+    let raw = raw.map_err(|e| AppError::Failure(format!("built-in shape: {e}")))?;
+    MeshSurface::from_raw(raw, &RepairOptions::default())
+        .map_err(|e| AppError::Failure(format!("built-in shape: {e}")))
+}
+
+/// The planner configuration for the cube: the antipodal sampler on its 8-vertex mesh, and the
+/// later course years' finger range (0.03-0.075 m) because a 5 cm cube is wider than Baxter's
+/// default 0.04 m.
+pub fn cube_plan_config(seed: u64) -> Result<PlanConfig, AppError> {
+    let mut cfg = PlanConfig::course(MetricKind::RobustForceClosure);
+    let (gripper, _) = gripper_for(0.03, 0.075).map_err(AppError::Failure)?;
+    cfg.gripper = gripper;
+    cfg.min_width = 0.03;
+    cfg.max_width = 0.075;
+    cfg.sampler = SamplerKind::Antipodal;
+    cfg.pairs = 200;
+    cfg.seed = seed;
+    Ok(cfg)
+}
+
+fn write(path: &Path, bytes: &[u8], files: &mut Vec<String>) -> Result<(), AppError> {
+    std::fs::write(path, bytes)
+        .map_err(|e| AppError::Failure(format!("cannot write {}: {e}", path.display())))?;
+    files.push(path.display().to_string());
+    Ok(())
+}
+
+fn robot_err(stage: &str, e: baxter_driver::RobotError) -> AppError {
+    PickError::Robot {
+        stage: stage.into(),
+        attempt: 0,
+        source: e,
+        stop: "demo set-up".into(),
+    }
+    .into_app()
+}
+
+/// Runs `demo`.
+///
+/// # Errors
+/// [`AppError::NoFeasible`] when an object was not placed within 1 cm (pictures and report
+/// are still written), [`AppError::Failure`] for output or simulation failures.
+pub fn run(args: Args) -> Result<(), AppError> {
+    let t_all = Instant::now();
+    let mut stages: Vec<StageJson> = Vec::new();
+    std::fs::create_dir_all(&args.out).map_err(|e| {
+        AppError::Failure(format!(
+            "cannot create output folder {}: {e}",
+            args.out.display()
+        ))
+    })?;
+    let mut files = Vec::new();
+
+    // Scene.
+    let t = Instant::now();
+    let pawn = mesh(shapes::pawn(args.pawn_height, 64))?;
+    let cube = mesh(shapes::cuboid(Vector3::repeat(CUBE)))?;
+    let X_BO_pawn = Isometry3::translation(PAWN_XY[0], PAWN_XY[1], TABLE_Z);
+    let X_BO_cube_true = Isometry3::from_parts(
+        nalgebra::Translation3::new(CUBE_XY[0], CUBE_XY[1], TABLE_Z + CUBE / 2.0),
+        nalgebra::UnitQuaternion::from_axis_angle(&Vector3::z_axis(), CUBE_YAW),
+    );
+    let mut sim = SimBaxter::new(SimConfig {
+        table_top_z: TABLE_Z,
+        ..SimConfig::default()
+    })
+    .map_err(|e| PickError::Sim(e).into_app())?;
+    let pawn_id = sim
+        .add_object(sim_object("pawn", &pawn, X_BO_pawn, 4000, args.seed))
+        .map_err(|e| PickError::Sim(e).into_app())?;
+    let cube_id = sim
+        .add_object(SimObject {
+            name: "cube".into(),
+            X_BO: X_BO_cube_true,
+            shape: ObjectShape::Box {
+                half_extents: Vector3::repeat(CUBE / 2.0),
+            },
+            color: [200, 30, 35],
+        })
+        .map_err(|e| PickError::Sim(e).into_app())?;
+    let mut robot = FaultySim::new(sim);
+    robot.enable().map_err(|e| robot_err("enable", e))?;
+    stages.push(StageJson {
+        stage: "scene",
+        ms: ms(t),
+        detail: format!(
+            "pawn ({:.0} mm tall) at [{:.2}, {:.2}] m and a {:.0} mm red cube at [{:.2}, {:.2}] m on the table at z = {TABLE_Z} m",
+            args.pawn_height * 1e3, PAWN_XY[0], PAWN_XY[1], CUBE * 1e3, CUBE_XY[0], CUBE_XY[1]
+        ),
+    });
+
+    // Hand camera: move the left arm above the cube's area and render what its camera sees.
+    let t = Instant::now();
+    let arm = Arm::Left;
+    let model = robot.model().clone();
+    let chain = model.arm(arm);
+    let look = pointing_down(Vector3::new(
+        CUBE_XY[0] - 0.05,
+        CUBE_XY[1] + 0.03,
+        TABLE_Z + 0.42,
+    ));
+    let mut setup = PickSetup::new(arm, TABLE_Z);
+    setup.exec.max_attempts = args.max_attempts;
+    let q_look = chain
+        .ik(
+            &baxter_driver::IkGoal::Pose(look),
+            &baxter_driver::NEUTRAL,
+            &setup.motion.ik,
+        )
+        .map_err(|e| AppError::Failure(format!("camera pose: {e}")))?
+        .q;
+    robot
+        .move_to_joint_positions(arm, q_look.as_slice(), 1e-4, 10.0)
+        .map_err(|e| robot_err("move to the camera pose", e))?;
+    let q = robot
+        .joint_state(arm)
+        .map_err(|e| robot_err("read joints", e))?
+        .positions;
+    let X_BC = chain
+        .link_pose(q.as_slice(), &arm.camera_link())
+        .map_err(|e| AppError::Failure(format!("hand camera FK: {e}")))?;
+    let scene = Scene {
+        camera: render::hand_camera(X_BC),
+        table: Table {
+            z: TABLE_Z,
+            rgb: [150.0, 150.0, 150.0],
+            contrast: 0.25,
+        },
+        solids: vec![Solid::cube_on_table(
+            CUBE_XY[0],
+            CUBE_XY[1],
+            CUBE_YAW,
+            CUBE,
+            TABLE_Z,
+            [200, 30, 35],
+        )],
+        light: Light {
+            towards_light_W: Vector3::new(0.3, 0.2, 0.93).normalize(),
+            diffuse: 0.6,
+            ambient: 0.4,
+        },
+        blur_sigma_px: 0.7,
+        noise: Noise {
+            sigma: 2.0,
+            per_channel: false,
+        },
+        supersample: 3,
+        seed: args.seed,
+    };
+    let image = render::render(&scene);
+    let png = args.out.join("hand_camera.png");
+    image
+        .save(&png)
+        .map_err(|e| AppError::Failure(format!("cannot write {}: {e}", png.display())))?;
+    files.push(png.display().to_string());
+    stages.push(StageJson {
+        stage: "camera",
+        ms: ms(t),
+        detail: format!(
+            "left hand camera at [{:.3}, {:.3}, {:.3}] m (FK + hand-camera mount), {}x{} image",
+            X_BC.translation.x,
+            X_BC.translation.y,
+            X_BC.translation.z,
+            image.width(),
+            image.height()
+        ),
+    });
+
+    // Locate the cube.
+    let t = Instant::now();
+    let config = LocateConfig {
+        cube_size: CUBE,
+        table_z: TABLE_Z,
+        color: ColorTarget::Red,
+        ..LocateConfig::default()
+    };
+    let (X_BO_cube, p_cube, yaw) = locate_cube(
+        &image,
+        &scene.camera,
+        &config,
+        &cube,
+        "the rendered hand-camera image",
+    )
+    .map_err(PickError::into_app)?;
+    let loc_err = (p_cube.coords - X_BO_cube_true.translation.vector).norm();
+    stages.push(StageJson {
+        stage: "locate",
+        ms: ms(t),
+        detail: format!(
+            "cube at [{:.4}, {:.4}, {:.4}] m, yaw {:.1} deg ({:.1} mm from the truth)",
+            p_cube.x,
+            p_cube.y,
+            p_cube.z,
+            yaw.to_degrees(),
+            loc_err * 1e3
+        ),
+    });
+
+    // Plan both.
+    let t = Instant::now();
+    let mut pawn_cfg = PlanConfig::course(MetricKind::RobustForceClosure);
+    pawn_cfg.seed = args.seed;
+    pawn_cfg.top = args.top;
+    let pawn_plan = plan(&pawn, &pawn_cfg, &NoProgress).map_err(|e| AppError::Failure(e.0))?;
+    stages.push(StageJson {
+        stage: "plan pawn",
+        ms: ms(t),
+        detail: stop_message(&pawn_plan, &pawn_cfg),
+    });
+    let t = Instant::now();
+    let mut cube_cfg = cube_plan_config(args.seed)?;
+    cube_cfg.top = args.top;
+    let cube_plan = plan(&cube, &cube_cfg, &NoProgress).map_err(|e| AppError::Failure(e.0))?;
+    stages.push(StageJson {
+        stage: "plan cube",
+        ms: ms(t),
+        detail: stop_message(&cube_plan, &cube_cfg),
+    });
+
+    // Pick and place both with the left arm.
+    let mut objects = Vec::new();
+    let mut picture = PathPicture {
+        title: "demo: the left arm's path (pawn, then cube)".into(),
+        table_z: TABLE_Z,
+        ..PathPicture::default()
+    };
+    let before: Vec<(String, Vec<Point3<f64>>, &'static str)> = vec![
+        (
+            "pawn before".into(),
+            pawn.vertices().iter().map(|p| X_BO_pawn * p).collect(),
+            "#9e9e9e",
+        ),
+        (
+            "cube before".into(),
+            cube.vertices().iter().map(|p| X_BO_cube_true * p).collect(),
+            "#ef9a9a",
+        ),
+    ];
+    picture.objects.extend(before);
+    let targets = [
+        ("pawn", &pawn, &pawn_plan, X_BO_pawn, X_BO_pawn, pawn_id),
+        (
+            "cube",
+            &cube,
+            &cube_plan,
+            X_BO_cube,
+            X_BO_cube_true,
+            cube_id,
+        ),
+    ];
+    for (name, m, result, X_BO_used, X_BO_true, id) in targets {
+        let t = Instant::now();
+        let (detail, obj) =
+            pick_object(&mut robot, &setup, name, result, &X_BO_used, &X_BO_true, id)?;
+        picture.add_log(name, chain, &obj.1);
+        picture.objects.push((
+            format!("{name} after"),
+            m.vertices()
+                .iter()
+                .map(|p| robot.sim.objects()[id].X_BO * p)
+                .collect(),
+            "#43a047",
+        ));
+        stages.push(StageJson {
+            stage: if name == "pawn" {
+                "pick pawn"
+            } else {
+                "pick cube"
+            },
+            ms: ms(t),
+            detail,
+        });
+        objects.push(obj.0);
+    }
+
+    // Pictures and report.
+    let t = Instant::now();
+    write(
+        &args.out.join("pawn_grasps.svg"),
+        plan_picture(&pawn, &pawn_plan, &pawn_cfg).as_bytes(),
+        &mut files,
+    )?;
+    write(
+        &args.out.join("cube_grasps.svg"),
+        plan_picture(&cube, &cube_plan, &cube_cfg).as_bytes(),
+        &mut files,
+    )?;
+    write(
+        &args.out.join("arm_path.svg"),
+        picture.render().as_bytes(),
+        &mut files,
+    )?;
+    let report_path = args.out.join("report.json");
+    files.push(report_path.display().to_string());
+    stages.push(StageJson {
+        stage: "pictures",
+        ms: ms(t),
+        detail: format!("written to {}", args.out.display()),
+    });
+    let success = objects
+        .iter()
+        .all(|o| o.error.is_none() && o.placement.placed_within_tolerance);
+    let report = DemoJson {
+        stages,
+        cube_located: [p_cube.x, p_cube.y, p_cube.z],
+        cube_location_error_m: loc_err,
+        success,
+        files: files.clone(),
+        objects,
+        total_ms: ms(t_all),
+    };
+    let mut text = serde_json::to_string_pretty(&report)
+        .map_err(|e| AppError::Failure(format!("cannot serialise the report: {e}")))?;
+    text.push('\n');
+    std::fs::write(&report_path, text)
+        .map_err(|e| AppError::Failure(format!("cannot write {}: {e}", report_path.display())))?;
+    if !args.quiet {
+        print!("{}", summary(&report, &args.out));
+    }
+    if success {
+        Ok(())
+    } else {
+        Err(AppError::NoFeasible(format!(
+            "not every object was placed within 1 cm of its target; see {}",
+            report_path.display()
+        )))
+    }
+}
+
+type Picked = (ObjectJson, crate::pick::execute::ExecutionLog);
+
+fn pick_object(
+    robot: &mut FaultySim,
+    setup: &PickSetup,
+    name: &'static str,
+    result: &PlanResult,
+    X_BO_used: &Isometry3<f64>,
+    X_BO_true: &Isometry3<f64>,
+    id: usize,
+) -> Result<(String, Picked), AppError> {
+    let grasps = from_plan(result);
+    let t_sim = robot.time_s();
+    let run = pick_on(robot, setup, X_BO_used, &grasps).map_err(PickError::into_app)?;
+    let target = setup.sequence.target_X_BO(X_BO_true);
+    let fin = robot.sim.objects()[id].X_BO;
+    let placement = PlacementJson::of(&fin, &target, 0.01);
+    let detail = match &run.result {
+        Ok(i) => format!(
+            "grasp #{} of {} executed after {} attempt(s); placed {:.1} mm from the target ({:.1} s simulated)",
+            i + 1,
+            grasps.len(),
+            run.log.attempts,
+            placement.position_error_m * 1e3,
+            robot.time_s() - t_sim
+        ),
+        Err(e) => format!("FAILED: {e}"),
+    };
+    let obj = ObjectJson {
+        name,
+        planned: grasps.len(),
+        X_BO: rows4(X_BO_used),
+        execution: ExecutionJson::of(&run.log, &grasps),
+        placement,
+        error: run.result.as_ref().err().map(ToString::to_string),
+    };
+    Ok((detail, (obj, run.log)))
+}
+
+fn summary(r: &DemoJson, out: &Path) -> String {
+    let mut s = String::new();
+    let _ = writeln!(
+        s,
+        "baxter-grasp demo: simulated Baxter, left arm, no files and no robot needed"
+    );
+    for st in &r.stages {
+        let _ = writeln!(s, "  {:<10} {:>8.1} ms  {}", st.stage, st.ms, st.detail);
+    }
+    let _ = writeln!(
+        s,
+        "{} in {:.2} s; pictures and report.json in {}",
+        if r.success {
+            "both objects picked and placed within 1 cm"
+        } else {
+            "NOT every object was placed within 1 cm"
+        },
+        r.total_ms / 1e3,
+        out.display()
+    );
+    s
+}

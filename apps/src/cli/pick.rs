@@ -1,0 +1,607 @@
+//! `pick`: plan (or read) grasps on a mesh, find the object, choose the first grasp whose whole
+//! sequence the arm can execute, and pick and place the object (simulated by default).
+
+use std::fmt::Write as _;
+use std::path::{Path, PathBuf};
+use std::time::Instant;
+
+use baxter_driver::{Arm, Robot, SimBaxter, SimConfig};
+use clap::ArgGroup;
+use cube_vision::{Camera, CameraFile, ColorTarget, LocateConfig};
+use mesh_sampling::MeshSurface;
+use nalgebra::{Isometry3, Point3, Vector3};
+use serde::Serialize;
+
+use super::json::rows4;
+use super::plan::{PlannerArgs, config, stop_message};
+use super::{ModelArgs, OutputArgs, load_mesh};
+use crate::error::AppError;
+use crate::locate_cube::ColorArg;
+use crate::pick::backend::{
+    ArmArg, BackendKind, FaultySim, lowest_z_B, require_available, sim_object,
+};
+use crate::pick::error::{PickError, summarize};
+use crate::pick::grasps::{from_plan, parse_grasps_json};
+use crate::pick::pose::{cube_pose, parse_pose_json};
+use crate::pick::report::{ExecutionJson, PlacementJson, RejectedJson, rejected_json};
+use crate::pick::run::{PickRun, PickSetup, pick_on};
+use crate::pick::sequence::PlaceTarget;
+use crate::pick::svg::PathPicture;
+use crate::planner::{MetricKind, NoProgress, plan};
+
+/// Arguments of `pick`.
+#[derive(Debug, clap::Args)]
+#[command(group(ArgGroup::new("pose_source").required(true).args(["object_pose", "cube_image", "tf_frame"])))]
+pub struct Args {
+    #[command(flatten)]
+    pub model: ModelArgs,
+    /// The object's pose in base: `{"X_BO": [16, row-major]}` or
+    /// `{"position": [x, y, z], "quaternion_xyzw": [x, y, z, w]}`.
+    #[arg(long)]
+    pub object_pose: Option<PathBuf>,
+    /// Locate the object (a cube; --mesh is its mesh) in this camera image (PNG).
+    #[arg(long, requires = "camera")]
+    pub cube_image: Option<PathBuf>,
+    /// The camera of --cube-image: JSON with width, height, K[9], D[5] and X_WC[16], the camera's
+    /// pose in base (for the hand camera: the arm's FK times the hand-camera mount).
+    #[arg(long, requires = "cube_image")]
+    pub camera: Option<PathBuf>,
+    /// Cube edge length for --cube-image (m).
+    #[arg(long, default_value_t = 0.05, allow_negative_numbers = true)]
+    pub cube_size: f64,
+    /// Cube colour for --cube-image.
+    #[arg(long, value_enum, default_value_t = ColorArg::Auto)]
+    pub cube_color: ColorArg,
+    /// Table top height in base (m) for --cube-image; with --object-pose the table is at the
+    /// object's lowest point.
+    #[arg(long, default_value_t = -0.2, allow_negative_numbers = true)]
+    pub table_z: f64,
+    /// The object's pose from this /tf frame (ROS backend only).
+    #[arg(long)]
+    pub tf_frame: Option<String>,
+    /// Grasps to execute, in order: `baxter-grasp plan --json` output. Without it the grasps
+    /// are planned here with the planner flags below.
+    #[arg(long)]
+    pub grasps: Option<PathBuf>,
+    /// Metric that ranks planned grasps (without --grasps).
+    #[arg(long, value_enum, default_value_t = MetricKind::RobustForceClosure)]
+    pub metric: MetricKind,
+    #[command(flatten)]
+    pub planner: PlannerArgs,
+    /// The arm that picks.
+    #[arg(long, value_enum, default_value_t = ArmArg::Left)]
+    pub arm: ArmArg,
+    /// The robot: the simulated Baxter or the robot over ROS.
+    #[arg(long, value_enum, default_value_t = BackendKind::Sim)]
+    pub backend: BackendKind,
+    /// Move the object by this offset in base (m); default 0 0.15 0 (15 cm over in y).
+    #[arg(long, num_args = 3, value_names = ["DX", "DY", "DZ"], allow_negative_numbers = true)]
+    pub place_offset: Option<Vec<f64>>,
+    /// Put the object at this pose instead (same JSON forms as --object-pose).
+    #[arg(long, conflicts_with = "place_offset")]
+    pub place_pose: Option<PathBuf>,
+    /// Pre-grasp distance behind the grasp along its approach (m).
+    #[arg(long, default_value_t = 0.20, allow_negative_numbers = true)]
+    pub approach: f64,
+    /// Lift after closing (m, base z).
+    #[arg(long, default_value_t = 0.20, allow_negative_numbers = true)]
+    pub lift: f64,
+    /// Height above the place pose the object is lowered from (m).
+    #[arg(long, default_value_t = 0.20, allow_negative_numbers = true)]
+    pub lower: f64,
+    /// Retreat after opening (m, base z).
+    #[arg(long, default_value_t = 0.32, allow_negative_numbers = true)]
+    pub retreat: f64,
+    /// How far the gripper frame (the finger pads' centre) sits behind the planner's contact
+    /// midpoint along the approach (m); the planner puts the fingertips at the contacts.
+    #[arg(long, default_value_t = 0.015, allow_negative_numbers = true)]
+    pub tool_offset: f64,
+    /// Grasps executed at most before giving up.
+    #[arg(long, default_value_t = 3)]
+    pub max_attempts: usize,
+    /// Largest difference between the closed gripper's width and the grasp's (m).
+    #[arg(long, default_value_t = 0.01, allow_negative_numbers = true)]
+    pub width_tolerance: f64,
+    /// Placement tolerance for the simulated check (m).
+    #[arg(long, default_value_t = 0.01, allow_negative_numbers = true)]
+    pub place_tolerance: f64,
+    /// Try every grasp on its own in a fresh simulation and report each outcome (sim only).
+    #[arg(long)]
+    pub each_grasp: bool,
+    /// Draw the arm's path to this SVG file.
+    #[arg(long)]
+    pub svg: Option<PathBuf>,
+    /// Test hook: press the simulated e-stop at this virtual time (s).
+    #[arg(long, hide = true, allow_negative_numbers = true)]
+    pub sim_estop_at: Option<f64>,
+    #[command(flatten)]
+    pub output: OutputArgs,
+}
+
+/// Where the object pose came from.
+#[derive(Debug, Clone, Serialize)]
+pub struct PoseSourceJson {
+    /// `file` or `cube_image`.
+    pub kind: &'static str,
+    /// The file.
+    pub path: String,
+    /// Located cube centre (m, base), for `cube_image`.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub cube_center: Option<[f64; 3]>,
+    /// Located cube yaw (rad), for `cube_image`.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub cube_yaw_rad: Option<f64>,
+}
+
+/// One grasp tried alone (`--each-grasp`).
+#[derive(Debug, Clone, Serialize)]
+pub struct EachJson {
+    /// 0-based grasp index.
+    pub index: usize,
+    /// Whether the object ended within the tolerance of the target.
+    pub placed: bool,
+    /// Final distance to the target (m), when the pick ran to the end.
+    pub position_error_m: Option<f64>,
+    /// Why it was not executable or failed.
+    pub rejected: Option<RejectedJson>,
+    /// The pick's error, if any.
+    pub error: Option<String>,
+}
+
+/// The whole `pick` output.
+#[derive(Debug, Serialize)]
+#[allow(non_snake_case)]
+pub struct PickJson {
+    /// `sim`.
+    pub backend: &'static str,
+    /// `left` or `right`.
+    pub arm: &'static str,
+    /// The mesh file.
+    pub mesh: String,
+    /// Pose source.
+    pub pose_source: PoseSourceJson,
+    /// Object pose in base, 4x4 row-major (rows).
+    pub X_BO: [[f64; 4]; 4],
+    /// Table top (m, base).
+    pub table_z: f64,
+    /// `file` or `planned`.
+    pub grasps_source: &'static str,
+    /// Number of grasps available.
+    pub grasp_count: usize,
+    /// The planner's stop message (planned grasps).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub plan_message: Option<String>,
+    /// The sequence's distances (m).
+    pub sequence: SequenceJson,
+    /// Chosen, rejected, waypoints, gripper events.
+    #[serde(flatten)]
+    pub execution: ExecutionJson,
+    /// Final object pose vs target (sim).
+    pub placement: Option<PlacementJson>,
+    /// Per-grasp outcomes (`--each-grasp`).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub each_grasp: Option<Vec<EachJson>>,
+    /// Whether the pick completed (and, in sim, placed within tolerance).
+    pub success: bool,
+    /// The error, if any.
+    pub error: Option<String>,
+    /// Wall time per stage (ms).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub timing_ms: Option<PickTimingJson>,
+}
+
+/// The sequence parameters.
+#[derive(Debug, Clone, Serialize)]
+pub struct SequenceJson {
+    /// m.
+    pub approach: f64,
+    /// m.
+    pub lift: f64,
+    /// m.
+    pub lower: f64,
+    /// m.
+    pub retreat: f64,
+    /// Gripper frame behind the grasp frame along the approach (m).
+    pub tool_offset: f64,
+    /// Place offset (m, base), when the target is an offset.
+    pub place_offset: Option<[f64; 3]>,
+    /// Target pose, 4x4 row-major.
+    #[allow(non_snake_case)]
+    pub target_X_BO: [[f64; 4]; 4],
+}
+
+/// Wall time per stage (ms).
+#[derive(Debug, Clone, Serialize)]
+pub struct PickTimingJson {
+    /// Mesh and pose.
+    pub inputs: f64,
+    /// Grasp planning or reading.
+    pub grasps: f64,
+    /// Motion planning and (simulated) execution.
+    pub execute: f64,
+    /// Everything.
+    pub total: f64,
+}
+
+fn read(path: &Path, what: &str) -> Result<String, AppError> {
+    std::fs::read_to_string(path)
+        .map_err(|e| AppError::BadInput(format!("cannot read {what} {}: {e}", path.display())))
+}
+
+/// The object's pose from `--object-pose`, or from a cube located in `--cube-image`.
+///
+/// # Errors
+/// [`PickError::BadPose`] or [`PickError::CubeNotFound`].
+pub fn object_pose(
+    args: &Args,
+    mesh: &MeshSurface,
+) -> Result<(Isometry3<f64>, PoseSourceJson), AppError> {
+    if let Some(p) = &args.object_pose {
+        let text = read(p, "object pose")?;
+        let X = parse_pose_json(&text).map_err(|reason| {
+            PickError::BadPose {
+                source_name: p.display().to_string(),
+                reason,
+            }
+            .into_app()
+        })?;
+        return Ok((
+            X,
+            PoseSourceJson {
+                kind: "file",
+                path: p.display().to_string(),
+                cube_center: None,
+                cube_yaw_rad: None,
+            },
+        ));
+    }
+    let (Some(img), Some(cam)) = (&args.cube_image, &args.camera) else {
+        return Err(PickError::NeedsRos { flag: "--tf-frame" }.into_app());
+    };
+    let text = read(cam, "camera file")?;
+    let file: CameraFile = serde_json::from_str(&text).map_err(|e| {
+        AppError::BadInput(format!(
+            "camera file {} is not valid (expected JSON with width, height, K[9], D[5], X_WC[16]): {e}",
+            cam.display()
+        ))
+    })?;
+    let camera = Camera::from_file_fields(&file)
+        .map_err(|e| AppError::BadInput(format!("camera file {}: {e}", cam.display())))?;
+    let image = image::open(img)
+        .map_err(|e| AppError::BadInput(format!("cannot read image {}: {e}", img.display())))?
+        .to_rgb8();
+    let config = LocateConfig {
+        cube_size: args.cube_size,
+        table_z: args.table_z,
+        color: color_target(args.cube_color),
+        ..LocateConfig::default()
+    };
+    let (X_BO, p, yaw) = locate_cube(&image, &camera, &config, mesh, &img.display().to_string())
+        .map_err(PickError::into_app)?;
+    Ok((
+        X_BO,
+        PoseSourceJson {
+            kind: "cube_image",
+            path: img.display().to_string(),
+            cube_center: Some([p.x, p.y, p.z]),
+            cube_yaw_rad: Some(yaw),
+        },
+    ))
+}
+
+/// The CLI colour as cube-vision's.
+pub fn color_target(c: ColorArg) -> ColorTarget {
+    match c {
+        ColorArg::Red => ColorTarget::Red,
+        ColorArg::Green => ColorTarget::Green,
+        ColorArg::Blue => ColorTarget::Blue,
+        ColorArg::Yellow => ColorTarget::Yellow,
+        ColorArg::Auto => ColorTarget::Auto,
+    }
+}
+
+/// Locates the cube and returns the cube mesh's pose `X_BO`, the centre (m, base) and yaw (rad).
+///
+/// # Errors
+/// [`PickError::CubeNotFound`] naming `image_name`, or `BadParameter` for refused input.
+pub fn locate_cube(
+    image: &image::RgbImage,
+    camera: &Camera,
+    config: &LocateConfig,
+    mesh: &MeshSurface,
+    image_name: &str,
+) -> Result<(Isometry3<f64>, Point3<f64>, f64), PickError> {
+    let est = cube_vision::locate(image, camera, config).map_err(|e| match e {
+        cube_vision::LocateError::BadInput(m) => {
+            PickError::BadParameter(format!("cube location: {m}"))
+        }
+        other => PickError::CubeNotFound {
+            image: image_name.to_string(),
+            reason: format!(
+                "{other} (looked for a {:?} cube of {} m on the table at z = {} m)",
+                config.color, config.cube_size, config.table_z
+            ),
+        },
+    })?;
+    let bb = &mesh.report().bounding_box;
+    let centre = Point3::from((bb.min.coords + bb.max.coords) / 2.0);
+    Ok((
+        cube_pose(&est.p_WCube, est.yaw, &centre),
+        est.p_WCube,
+        est.yaw,
+    ))
+}
+
+/// The setup from the flags.
+fn setup(args: &Args, table_z: f64) -> Result<PickSetup, AppError> {
+    let arm: Arm = args.arm.into();
+    let mut s = PickSetup::new(arm, table_z);
+    s.sequence.approach_m = args.approach;
+    s.sequence.lift_m = args.lift;
+    s.sequence.lower_m = args.lower;
+    s.sequence.retreat_m = args.retreat;
+    s.sequence.tool_offset_m = args.tool_offset;
+    if let Some(d) = &args.place_offset {
+        s.sequence.place = PlaceTarget::Offset(Vector3::new(d[0], d[1], d[2]));
+    }
+    if let Some(p) = &args.place_pose {
+        let text = read(p, "place pose")?;
+        let X = parse_pose_json(&text).map_err(|reason| {
+            PickError::BadPose {
+                source_name: p.display().to_string(),
+                reason,
+            }
+            .into_app()
+        })?;
+        s.sequence.place = PlaceTarget::Pose(X);
+    }
+    s.exec.max_attempts = args.max_attempts;
+    s.exec.verify.width_tolerance_m = args.width_tolerance;
+    if !(args.place_tolerance.is_finite() && args.place_tolerance > 0.0) {
+        return Err(AppError::BadInput(format!(
+            "--place-tolerance must be finite and > 0 m, got {}",
+            args.place_tolerance
+        )));
+    }
+    s.sequence.validate().map_err(PickError::into_app)?;
+    s.exec.validate().map_err(PickError::into_app)?;
+    Ok(s)
+}
+
+/// A simulated Baxter with the table at `table_z` and the object, enabled; returns the robot
+/// and the object's index.
+///
+/// # Errors
+/// [`PickError::Sim`] when the simulation refuses the scene.
+pub fn sim_with_object(
+    name: &str,
+    mesh: &MeshSurface,
+    X_BO: Isometry3<f64>,
+    table_z: f64,
+    seed: u64,
+) -> Result<(FaultySim, usize), PickError> {
+    let mut sim = SimBaxter::new(SimConfig {
+        table_top_z: table_z,
+        ..SimConfig::default()
+    })?;
+    let id = sim.add_object(sim_object(name, mesh, X_BO, 4000, seed))?;
+    sim.enable().map_err(|e| PickError::Robot {
+        stage: "enable".into(),
+        attempt: 0,
+        source: e,
+        stop: "nothing was moving".into(),
+    })?;
+    Ok((FaultySim::new(sim), id))
+}
+
+/// Runs `pick`.
+///
+/// # Errors
+/// Bad input (2), no executable grasp or failed attempts or no cube (3), driver failure (1).
+pub fn run(args: Args) -> Result<(), AppError> {
+    let t0 = Instant::now();
+    require_available(args.backend).map_err(PickError::into_app)?;
+    if args.tf_frame.is_some() {
+        return Err(PickError::NeedsRos { flag: "--tf-frame" }.into_app());
+    }
+    let mesh = load_mesh(&args.model)?;
+    let (X_BO, pose_source) = object_pose(&args, &mesh)?;
+    let table_z = if args.cube_image.is_some() {
+        args.table_z
+    } else {
+        lowest_z_B(&mesh, &X_BO)
+    };
+    let setup = setup(&args, table_z)?;
+    let inputs_ms = t0.elapsed().as_secs_f64() * 1e3;
+
+    let t = Instant::now();
+    let name = args
+        .model
+        .mesh
+        .file_stem()
+        .map_or("object".to_string(), |s| s.to_string_lossy().into_owned());
+    let (grasps, grasps_source, plan_message) = match &args.grasps {
+        Some(p) => {
+            let text = read(p, "grasps file")?;
+            let g = parse_grasps_json(&text).map_err(|reason| {
+                PickError::BadGrasps {
+                    source_name: p.display().to_string(),
+                    reason,
+                }
+                .into_app()
+            })?;
+            (g, "file", None)
+        }
+        None => {
+            let (cfg, _) = config(&args.model, &args.planner, args.metric)?;
+            let result = plan(&mesh, &cfg, &NoProgress).map_err(|e| AppError::BadInput(e.0))?;
+            let msg = stop_message(&result, &cfg);
+            if result.grasps.is_empty() {
+                return Err(PickError::NoGrasps {
+                    object: args.model.mesh.display().to_string(),
+                    reason: msg,
+                }
+                .into_app());
+            }
+            (from_plan(&result), "planned", Some(msg))
+        }
+    };
+    let grasps_ms = t.elapsed().as_secs_f64() * 1e3;
+
+    let t = Instant::now();
+    let seed = args.model.seed;
+    let (run, final_X_BO, each) = if args.each_grasp {
+        let mut each = Vec::new();
+        for (k, g) in grasps.iter().enumerate() {
+            let (mut robot, id) =
+                sim_with_object(&name, &mesh, X_BO, table_z, seed).map_err(PickError::into_app)?;
+            let r = pick_on(&mut robot, &setup, &X_BO, std::slice::from_ref(g))
+                .map_err(PickError::into_app)?;
+            let fin = robot.sim.objects()[id].X_BO;
+            let err = (fin.translation.vector - r.target_X_BO.translation.vector).norm();
+            each.push(EachJson {
+                index: k,
+                placed: r.result.is_ok() && err <= args.place_tolerance,
+                position_error_m: r.result.is_ok().then_some(err),
+                rejected: r.log.rejected.first().map(|(_, why)| rejected_json(k, why)),
+                error: r.result.as_ref().err().map(ToString::to_string),
+            });
+        }
+        // The report's main run: the normal pick over all grasps.
+        let (mut robot, id) =
+            sim_with_object(&name, &mesh, X_BO, table_z, seed).map_err(PickError::into_app)?;
+        let r = pick_on(&mut robot, &setup, &X_BO, &grasps).map_err(PickError::into_app)?;
+        let fin = robot.sim.objects()[id].X_BO;
+        (r, fin, Some(each))
+    } else {
+        let (mut robot, id) =
+            sim_with_object(&name, &mesh, X_BO, table_z, seed).map_err(PickError::into_app)?;
+        robot.estop_at_s = args.sim_estop_at;
+        let r = pick_on(&mut robot, &setup, &X_BO, &grasps).map_err(PickError::into_app)?;
+        let fin = robot.sim.objects()[id].X_BO;
+        (r, fin, None)
+    };
+    let execute_ms = t.elapsed().as_secs_f64() * 1e3;
+
+    let placement = PlacementJson::of(&final_X_BO, &run.target_X_BO, args.place_tolerance);
+    let success = run.result.is_ok() && placement.placed_within_tolerance;
+    let error = match &run.result {
+        Err(e) => Some(e.to_string()),
+        Ok(_) if !placement.placed_within_tolerance => Some(format!(
+            "the object ended {:.1} mm from its target, more than the {:.1} mm tolerance",
+            placement.position_error_m * 1e3,
+            args.place_tolerance * 1e3
+        )),
+        Ok(_) => None,
+    };
+    let json = PickJson {
+        backend: "sim",
+        arm: setup.arm.name(),
+        mesh: args.model.mesh.display().to_string(),
+        pose_source,
+        X_BO: rows4(&X_BO),
+        table_z,
+        grasps_source,
+        grasp_count: grasps.len(),
+        plan_message,
+        sequence: SequenceJson {
+            approach: setup.sequence.approach_m,
+            lift: setup.sequence.lift_m,
+            lower: setup.sequence.lower_m,
+            retreat: setup.sequence.retreat_m,
+            tool_offset: setup.sequence.tool_offset_m,
+            place_offset: match setup.sequence.place {
+                PlaceTarget::Offset(d) => Some([d.x, d.y, d.z]),
+                PlaceTarget::Pose(_) => None,
+            },
+            target_X_BO: rows4(&run.target_X_BO),
+        },
+        execution: ExecutionJson::of(&run.log, &grasps),
+        placement: Some(placement),
+        each_grasp: each,
+        success,
+        error: error.clone(),
+        timing_ms: (!args.output.no_timing).then(|| PickTimingJson {
+            inputs: inputs_ms,
+            grasps: grasps_ms,
+            execute: execute_ms,
+            total: t0.elapsed().as_secs_f64() * 1e3,
+        }),
+    };
+    args.output.write_json(&json)?;
+    if let Some(path) = &args.svg {
+        let model = baxter_driver::BaxterModel::new()
+            .map_err(|e| AppError::Failure(format!("robot model: {e}")))?;
+        let mut pic = PathPicture {
+            title: format!("pick {} with the {} arm", name, setup.arm.name()),
+            table_z,
+            ..PathPicture::default()
+        };
+        pic.objects.push((
+            "before".into(),
+            mesh.vertices().iter().map(|p| X_BO * p).collect(),
+            "#9e9e9e",
+        ));
+        pic.objects.push((
+            "after".into(),
+            mesh.vertices().iter().map(|p| final_X_BO * p).collect(),
+            "#43a047",
+        ));
+        pic.add_log(&name, model.arm(setup.arm), &run.log);
+        std::fs::write(path, pic.render()).map_err(|e| {
+            AppError::Failure(format!("cannot write SVG to {}: {e}", path.display()))
+        })?;
+    }
+    args.output.summary(&summary(&json, &run));
+    match run.result {
+        Err(e) => Err(e.into_app()),
+        Ok(_) => match error {
+            Some(m) => Err(AppError::NoFeasible(m)),
+            None => Ok(()),
+        },
+    }
+}
+
+fn summary(j: &PickJson, run: &PickRun) -> String {
+    let mut s = String::new();
+    let _ = writeln!(
+        s,
+        "{}: {} grasps ({}), {} arm, {} backend",
+        j.mesh, j.grasp_count, j.grasps_source, j.arm, j.backend
+    );
+    for r in &j.execution.rejected_grasps {
+        let _ = writeln!(s, "  grasp #{} rejected: {}", r.index + 1, r.reason);
+    }
+    if let Some(c) = &j.execution.chosen_grasp {
+        let _ = writeln!(
+            s,
+            "  executed grasp #{}{} after {} attempt(s), {} waypoints",
+            c.index + 1,
+            if c.flipped { " (fingers swapped)" } else { "" },
+            j.execution.attempts,
+            j.execution.waypoints.len()
+        );
+    }
+    if let Some(p) = &j.placement
+        && run.result.is_ok()
+    {
+        let _ = writeln!(
+            s,
+            "  object placed {:.1} mm from its target ({})",
+            p.position_error_m * 1e3,
+            if p.placed_within_tolerance {
+                "within tolerance"
+            } else {
+                "OUTSIDE tolerance"
+            }
+        );
+    }
+    if let Some(each) = &j.each_grasp {
+        let placed = each.iter().filter(|e| e.placed).count();
+        let _ = writeln!(s, "  each grasp alone: {placed} of {} placed", each.len());
+    }
+    if run.result.is_err() {
+        let _ = writeln!(s, "  rejections: {}", summarize(&run.log.rejected));
+    }
+    s
+}

@@ -1,0 +1,125 @@
+//! Grasps to execute: the planner's `X_OG` with the width the gripper should close to.
+
+use nalgebra::Isometry3;
+use serde::Deserialize;
+
+use super::pose::{MatrixJson, rigid_from_row_major};
+use crate::planner::PlanResult;
+
+/// One grasp, in the object frame O.
+#[derive(Debug, Clone, PartialEq)]
+pub struct GraspSpec {
+    /// Pose of the grasp frame G in O.
+    pub X_OG: Isometry3<f64>,
+    /// Contact distance (m), which the closed gripper should report; `None` skips the width check.
+    pub width: Option<f64>,
+    /// The planner's score, if known.
+    pub score: Option<f64>,
+}
+
+/// The grasps of a planning run, best first.
+pub fn from_plan(result: &PlanResult) -> Vec<GraspSpec> {
+    result
+        .grasps
+        .iter()
+        .map(|g| GraspSpec {
+            X_OG: g.X_OG,
+            width: Some(g.candidate.width),
+            score: Some(g.score),
+        })
+        .collect()
+}
+
+#[derive(Debug, Deserialize)]
+#[allow(non_snake_case)]
+struct GraspEntry {
+    X_OG: MatrixJson,
+    width: Option<f64>,
+    score: Option<f64>,
+}
+
+#[derive(Debug, Deserialize)]
+#[serde(untagged)]
+enum GraspsFile {
+    /// The planner's output: `{"grasps": [...], ...}`.
+    Plan { grasps: Vec<GraspEntry> },
+    /// A bare list of grasps.
+    List(Vec<GraspEntry>),
+}
+
+/// Parses grasps from the planner's JSON (`baxter-grasp plan --json`) or a bare list of
+/// `{"X_OG": 4x4 or 16 numbers, "width": m, "score": s}`, in file order.
+///
+/// # Errors
+/// A message naming the bad grasp and what was expected.
+pub fn parse_grasps_json(text: &str) -> Result<Vec<GraspSpec>, String> {
+    let file: GraspsFile = serde_json::from_str(text).map_err(|e| {
+        format!("expected the planner's JSON ({{\"grasps\": [{{\"X_OG\": ..., \"width\": ...}}]}}) or a list of grasps: {e}")
+    })?;
+    let entries = match file {
+        GraspsFile::Plan { grasps } | GraspsFile::List(grasps) => grasps,
+    };
+    if entries.is_empty() {
+        return Err("contains no grasps; expected at least one".to_string());
+    }
+    entries
+        .into_iter()
+        .enumerate()
+        .map(|(i, e)| {
+            let m = e
+                .X_OG
+                .row_major()
+                .map_err(|m| format!("grasp #{}: X_OG: {m}", i + 1))?;
+            let X_OG =
+                rigid_from_row_major(&m).map_err(|m| format!("grasp #{}: X_OG: {m}", i + 1))?;
+            if let Some(w) = e.width
+                && !(w.is_finite() && w >= 0.0)
+            {
+                return Err(format!(
+                    "grasp #{}: width must be finite and >= 0 m, got {w}",
+                    i + 1
+                ));
+            }
+            Ok(GraspSpec {
+                X_OG,
+                width: e.width,
+                score: e.score,
+            })
+        })
+        .collect()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn reads_plan_output_and_bare_lists() {
+        let plan = r#"{"params": {"seed": 0}, "grasps": [
+            {"contacts": [[0,0,0],[0,0.02,0]], "width": 0.02, "score": 0.9,
+             "X_OG": [[-1,0,0,0],[0,1,0,0.01],[0,0,-1,0.05],[0,0,0,1]]}]}"#;
+        let g = parse_grasps_json(plan).unwrap();
+        assert_eq!(g.len(), 1);
+        assert_eq!(g[0].width, Some(0.02));
+        assert_eq!(g[0].score, Some(0.9));
+        assert!((g[0].X_OG.translation.z - 0.05).abs() < 1e-15);
+        let list = r#"[{"X_OG": [1,0,0,0, 0,1,0,0, 0,0,1,0.1, 0,0,0,1]}]"#;
+        let g = parse_grasps_json(list).unwrap();
+        assert_eq!(g[0].width, None);
+    }
+
+    #[test]
+    fn bad_grasps_are_named() {
+        let e = parse_grasps_json(r#"{"grasps": []}"#).unwrap_err();
+        assert!(e.contains("no grasps"), "{e}");
+        let e = parse_grasps_json(
+            r#"[{"X_OG": [1,0,0,0, 0,1,0,0, 0,0,1,0, 0,0,0,1]}, {"X_OG": [1,2,3]}]"#,
+        )
+        .unwrap_err();
+        assert!(e.starts_with("grasp #2: X_OG: expected 16 numbers"), "{e}");
+        let e =
+            parse_grasps_json(r#"[{"X_OG": [1,0,0,0, 0,1,0,0, 0,0,1,0, 0,0,0,1], "width": -1}]"#)
+                .unwrap_err();
+        assert!(e.contains("width must be finite and >= 0"), "{e}");
+    }
+}

@@ -1,0 +1,196 @@
+//! The object's pose `X_BO` in `base`: from a JSON file, or from a cube located by cube-vision.
+//!
+//! JSON forms accepted:
+//! - `{"X_BO": [16 numbers, row-major]}` (or 4 rows of 4), a rigid homogeneous transform;
+//! - `{"position": [x, y, z], "quaternion_xyzw": [x, y, z, w]}` (m; a unit quaternion to 1e-3,
+//!   renormalised).
+
+use nalgebra::{
+    Isometry3, Matrix3, Matrix4, Point3, Quaternion, Rotation3, Translation3, UnitQuaternion,
+    Vector3,
+};
+use serde::Deserialize;
+
+/// A 4x4 matrix written flat (16 numbers, row-major) or as 4 rows of 4.
+#[derive(Debug, Clone, Deserialize)]
+#[serde(untagged)]
+pub enum MatrixJson {
+    /// 16 numbers, row-major.
+    Flat(Vec<f64>),
+    /// 4 rows of 4 numbers.
+    Rows(Vec<Vec<f64>>),
+}
+
+impl MatrixJson {
+    /// The 16 numbers, row-major.
+    ///
+    /// # Errors
+    /// A message when the shape is not 16 numbers or 4 rows of 4.
+    pub fn row_major(&self) -> Result<Vec<f64>, String> {
+        match self {
+            MatrixJson::Flat(v) if v.len() == 16 => Ok(v.clone()),
+            MatrixJson::Flat(v) => Err(format!("expected 16 numbers, got {}", v.len())),
+            MatrixJson::Rows(r) if r.len() == 4 && r.iter().all(|row| row.len() == 4) => {
+                Ok(r.iter().flatten().copied().collect())
+            }
+            MatrixJson::Rows(r) => Err(format!(
+                "expected 4 rows of 4 numbers, got {} rows of {:?}",
+                r.len(),
+                r.iter().map(Vec::len).collect::<Vec<_>>()
+            )),
+        }
+    }
+}
+
+/// A rigid transform from 16 row-major numbers: finite, bottom row `0 0 0 1`, rotation block
+/// orthonormal to 1e-6 with determinant +1 (then re-orthonormalised).
+///
+/// # Errors
+/// A message saying which condition fails.
+pub fn rigid_from_row_major(m: &[f64]) -> Result<Isometry3<f64>, String> {
+    if m.len() != 16 {
+        return Err(format!("expected 16 numbers, got {}", m.len()));
+    }
+    if let Some(i) = m.iter().position(|v| !v.is_finite()) {
+        return Err(format!("entry {i} is {}, expected a finite number", m[i]));
+    }
+    let h = Matrix4::from_row_slice(m);
+    let bottom = [h[(3, 0)], h[(3, 1)], h[(3, 2)], h[(3, 3)]];
+    if bottom != [0.0, 0.0, 0.0, 1.0] {
+        return Err(format!("bottom row is {bottom:?}, expected [0, 0, 0, 1]"));
+    }
+    let r: Matrix3<f64> = h.fixed_view::<3, 3>(0, 0).into_owned();
+    let err = (r.transpose() * r - Matrix3::identity()).abs().max();
+    if err > 1e-6 || r.determinant() < 0.0 {
+        return Err(format!(
+            "rotation block is not a rotation (orthonormality error {err:.2e}, det {:.6}); expected error <= 1e-6 and det +1",
+            r.determinant()
+        ));
+    }
+    let rot = UnitQuaternion::from_rotation_matrix(&Rotation3::from_matrix_unchecked(r));
+    Ok(Isometry3::from_parts(
+        Translation3::new(h[(0, 3)], h[(1, 3)], h[(2, 3)]),
+        rot,
+    ))
+}
+
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+#[allow(non_snake_case)]
+struct PoseJson {
+    X_BO: Option<MatrixJson>,
+    position: Option<Vec<f64>>,
+    quaternion_xyzw: Option<Vec<f64>>,
+}
+
+/// Parses an object pose file's text (see the module doc for the forms).
+///
+/// # Errors
+/// A message naming the malformed field and what was expected.
+pub fn parse_pose_json(text: &str) -> Result<Isometry3<f64>, String> {
+    let p: PoseJson = serde_json::from_str(text).map_err(|e| {
+        format!(
+            "not a pose (expected {{\"X_BO\": [16 numbers]}} or {{\"position\": [3], \"quaternion_xyzw\": [4]}}): {e}"
+        )
+    })?;
+    match (p.X_BO, p.position, p.quaternion_xyzw) {
+        (Some(m), None, None) => {
+            rigid_from_row_major(&m.row_major().map_err(|e| format!("X_BO: {e}"))?)
+                .map_err(|e| format!("X_BO: {e}"))
+        }
+        (None, Some(pos), Some(q)) => {
+            if pos.len() != 3 || pos.iter().any(|v| !v.is_finite()) {
+                return Err(format!(
+                    "position must be 3 finite numbers (m), got {pos:?}"
+                ));
+            }
+            if q.len() != 4 || q.iter().any(|v| !v.is_finite()) {
+                return Err(format!(
+                    "quaternion_xyzw must be 4 finite numbers, got {q:?}"
+                ));
+            }
+            let quat = Quaternion::new(q[3], q[0], q[1], q[2]);
+            let n = quat.norm();
+            if (n - 1.0).abs() > 1e-3 {
+                return Err(format!(
+                    "quaternion_xyzw has norm {n:.6}, expected a unit quaternion (to 1e-3)"
+                ));
+            }
+            Ok(Isometry3::from_parts(
+                Translation3::new(pos[0], pos[1], pos[2]),
+                UnitQuaternion::from_quaternion(quat),
+            ))
+        }
+        _ => Err("give either X_BO alone, or position and quaternion_xyzw together".to_string()),
+    }
+}
+
+/// The pose of a cube mesh's frame O from a located cube: the centre of the mesh's bounding
+/// box `p_OCentre` goes to the located centre `p_BCube`, rotated by `yaw` (rad) about base z.
+pub fn cube_pose(p_BCube: &Point3<f64>, yaw: f64, p_OCentre: &Point3<f64>) -> Isometry3<f64> {
+    Isometry3::from_parts(
+        Translation3::from(p_BCube.coords),
+        UnitQuaternion::from_axis_angle(&Vector3::z_axis(), yaw),
+    ) * Translation3::from(-p_OCentre.coords)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn flat_and_nested_matrices_agree() {
+        let flat = r#"{"X_BO": [0,-1,0,0.7, 1,0,0,0.3, 0,0,1,-0.2, 0,0,0,1]}"#;
+        let rows = r#"{"X_BO": [[0,-1,0,0.7],[1,0,0,0.3],[0,0,1,-0.2],[0,0,0,1]]}"#;
+        let a = parse_pose_json(flat).unwrap();
+        let b = parse_pose_json(rows).unwrap();
+        assert!((a.translation.vector - Vector3::new(0.7, 0.3, -0.2)).norm() < 1e-15);
+        assert!((a.rotation.angle() - std::f64::consts::FRAC_PI_2).abs() < 1e-12);
+        assert!(a.rotation.angle_to(&b.rotation) < 1e-12);
+        // x of O maps to y of B.
+        assert!((a.rotation * Vector3::x() - Vector3::y()).norm() < 1e-12);
+    }
+
+    #[test]
+    fn position_quaternion_form() {
+        let s = 0.5f64.sqrt();
+        let text =
+            format!(r#"{{"position": [0.6, 0.2, -0.2], "quaternion_xyzw": [0, 0, {s}, {s}]}}"#);
+        let X = parse_pose_json(&text).unwrap();
+        assert!((X.rotation * Vector3::x() - Vector3::y()).norm() < 1e-9);
+        assert_eq!(X.translation.vector, Vector3::new(0.6, 0.2, -0.2));
+    }
+
+    #[test]
+    fn malformed_poses_are_refused_with_reasons() {
+        let e = parse_pose_json(r#"{"X_BO": [1,0,0,0]}"#).unwrap_err();
+        assert!(e.contains("expected 16 numbers, got 4"), "{e}");
+        let e = parse_pose_json(r#"{"X_BO": [2,0,0,0, 0,1,0,0, 0,0,1,0, 0,0,0,1]}"#).unwrap_err();
+        assert!(e.contains("not a rotation"), "{e}");
+        let e =
+            parse_pose_json(r#"{"position": [0,0,0], "quaternion_xyzw": [0,0,0,2]}"#).unwrap_err();
+        assert!(e.contains("norm 2.000000"), "{e}");
+        let e = parse_pose_json(r#"{"position": [0,0,0]}"#).unwrap_err();
+        assert!(e.contains("together"), "{e}");
+        let e = parse_pose_json(r#"{"X_BO": [1,0,0,0, 0,1,0,0, 0,0,1,0, 0,0,1,1]}"#).unwrap_err();
+        assert!(e.contains("bottom row"), "{e}");
+        assert!(
+            parse_pose_json("[1, 2]")
+                .unwrap_err()
+                .contains("not a pose")
+        );
+    }
+
+    #[test]
+    fn cube_pose_puts_the_mesh_centre_on_the_cube() {
+        let X = cube_pose(
+            &Point3::new(0.6, 0.1, -0.175),
+            0.3,
+            &Point3::new(0.0, 0.0, 0.025),
+        );
+        let p = X * Point3::new(0.0, 0.0, 0.025);
+        assert!((p - Point3::new(0.6, 0.1, -0.175)).norm() < 1e-12);
+        let bottom = X * Point3::new(0.0, 0.0, 0.0);
+        assert!((bottom.z + 0.2).abs() < 1e-12);
+    }
+}
