@@ -6,6 +6,7 @@
 mod cli;
 mod error;
 mod locate_cube;
+mod pick;
 mod planner;
 
 use clap::{Parser, Subcommand};
@@ -27,8 +28,14 @@ enum Command {
     Plan(cli::plan::Args),
     /// Score given contact pairs on a mesh under every metric.
     Score(cli::score::Args),
+    /// Physics trials (grasp-sim) of the grasps `plan --json` wrote: success rates with Wilson intervals.
+    Simulate(cli::simulate::Args),
     /// The course experiment: plan with every metric and compare their rankings.
     Compare(cli::compare::Args),
+    /// Find the object, choose a grasp the arm can execute, and pick and place it (simulated by default).
+    Pick(Box<cli::pick::Args>),
+    /// The whole system with no files and no robot: a pawn and a cube, located, planned, picked and placed in simulation.
+    Demo(cli::demo::Args),
 }
 
 fn run(cli: Cli) -> Result<(), AppError> {
@@ -36,7 +43,10 @@ fn run(cli: Cli) -> Result<(), AppError> {
         Command::LocateCube(args) => locate_cube::run(args),
         Command::Plan(args) => cli::plan::run(args),
         Command::Score(args) => cli::score::run(args),
+        Command::Simulate(args) => cli::simulate::run(args),
         Command::Compare(args) => cli::compare::run(args),
+        Command::Pick(args) => cli::pick::run(*args),
+        Command::Demo(args) => cli::demo::run(args),
     }
 }
 

@@ -635,6 +635,7 @@ fn compare_table_and_rank_correlations() {
 fn svg_picture_is_written() {
     let pawn = write_obj(&shapes::pawn(0.15, 24).unwrap(), "pawn-svg.obj");
     let svg = tmp("plan.svg");
+    let png = tmp("plan.png");
     let r = run(&[
         "plan",
         "--mesh",
@@ -647,6 +648,8 @@ fn svg_picture_is_written() {
         "2",
         "--svg",
         svg.to_str().unwrap(),
+        "--png",
+        png.to_str().unwrap(),
         "--quiet",
     ]);
     assert_eq!(r.code, 0, "{}", r.stderr);
@@ -657,6 +660,37 @@ fn svg_picture_is_written() {
     assert!(s.matches("<polygon").count() > 100);
     assert_eq!(s.matches("<circle").count(), 2 * 2 * 2);
     assert!(s.contains("side") && s.contains("top view"));
+    // The PNG is the same picture: the SVG's size, the contacts' red drawn, mostly background.
+    let img = image::open(&png).unwrap().to_rgba8();
+    let w: u32 = s
+        .split("width=\"")
+        .nth(1)
+        .unwrap()
+        .split('"')
+        .next()
+        .unwrap()
+        .parse()
+        .unwrap();
+    let h: u32 = s
+        .split("height=\"")
+        .nth(1)
+        .unwrap()
+        .split('"')
+        .next()
+        .unwrap()
+        .parse()
+        .unwrap();
+    assert_eq!(img.dimensions(), (w, h));
+    let red = img
+        .pixels()
+        .filter(|p| p.0 == [0xd3, 0x2f, 0x2f, 0xff])
+        .count();
+    assert!(red > 8 * 20, "only {red} contact pixels");
+    let white = img
+        .pixels()
+        .filter(|p| p.0 == [0xff, 0xff, 0xff, 0xff])
+        .count();
+    assert!(white > (w * h / 3) as usize && white < (w * h) as usize);
 }
 
 #[test]
@@ -686,4 +720,65 @@ fn human_summary_goes_to_stdout_without_json() {
     ]);
     assert_eq!(q.code, 0);
     assert!(q.stdout.is_empty() && q.stderr.is_empty());
+}
+
+#[test]
+fn compare_simulate_correlates_every_metric_with_physics_trials() {
+    let nozzle = fixture("course/nozzle.obj");
+    let r = run(&[
+        "compare",
+        "--mesh",
+        nozzle.to_str().unwrap(),
+        "--points",
+        "surface",
+        "--top",
+        "4",
+        "--simulate",
+        "--trials",
+        "4",
+        "--json",
+        "-",
+        "--quiet",
+    ]);
+    assert_eq!(r.code, 0, "{}", r.stderr);
+    let v: Value = serde_json::from_str(&r.stdout).unwrap();
+    let table = v["table"].as_array().unwrap();
+    let sim = &v["simulation"];
+    assert_eq!(sim["trials"], 4);
+    assert_eq!(sim["collider"], "decomposition");
+    assert_eq!(f(&sim["mass"]), 0.25);
+    // Rows of the same contacts share one simulation; distinct grasps are counted once.
+    let mut distinct: Vec<(&Value, &Value)> = Vec::new();
+    for row in table {
+        let s = &row["simulated"];
+        let (k, valid) = (
+            s["successes"].as_u64().unwrap(),
+            s["valid"].as_u64().unwrap(),
+        );
+        assert!(k <= valid && valid <= 4, "{s}");
+        if valid > 0 {
+            assert!((f(&s["rate"]) - k as f64 / valid as f64).abs() < 1e-12);
+            let (lo, hi) = (f(&s["wilson_95"][0]), f(&s["wilson_95"][1]));
+            assert!(lo <= f(&s["rate"]) && f(&s["rate"]) <= hi);
+        }
+        match distinct.iter().find(|(c, _)| *c == &row["contacts"]) {
+            Some((_, first)) => assert_eq!(*first, s),
+            None => distinct.push((&row["contacts"], s)),
+        }
+    }
+    assert_eq!(sim["grasps"].as_u64().unwrap() as usize, distinct.len());
+    let corr = sim["correlations"].as_object().unwrap();
+    assert_eq!(corr.len(), 6);
+    for (m, c) in corr {
+        assert!(c["n"].as_u64().unwrap() as usize <= distinct.len(), "{m}");
+        if c["rho"].is_null() {
+            assert!(c["reason"].as_str().unwrap().len() > 10, "{m}: {c}");
+        } else {
+            let (rho, lo, hi) = (f(&c["rho"]), f(&c["ci_95"][0]), f(&c["ci_95"][1]));
+            assert!(
+                (-1.0..=1.0).contains(&rho) && lo <= rho && rho <= hi,
+                "{m}: {c}"
+            );
+        }
+    }
 }

@@ -2,10 +2,13 @@
 //! the contact-model flags, JSON output and progress bars.
 
 pub mod compare;
+pub mod demo;
 pub mod json;
+pub mod pick;
 pub mod plan;
 pub mod progress;
 pub mod score;
+pub mod simulate;
 pub mod svg;
 
 use std::io::Write;

@@ -28,6 +28,9 @@ pub struct Args {
     /// Draw the selected grasps to this SVG file.
     #[arg(long)]
     pub svg: Option<PathBuf>,
+    /// The same picture as a PNG file (rasterised with resvg).
+    #[arg(long)]
+    pub png: Option<PathBuf>,
     #[command(flatten)]
     pub output: OutputArgs,
 }
@@ -272,11 +275,19 @@ pub fn run(args: Args) -> Result<(), AppError> {
     let bars = Bars::new(args.output.quiet);
     let result = plan(&mesh, &cfg, &bars).map_err(|e| AppError::BadInput(e.0))?;
     bars.finish();
-    if let Some(path) = &args.svg {
+    if args.svg.is_some() || args.png.is_some() {
         let svg = super::svg::plan_picture(&mesh, &result, &cfg);
-        std::fs::write(path, svg).map_err(|e| {
-            AppError::Failure(format!("cannot write SVG to {}: {e}", path.display()))
-        })?;
+        if let Some(path) = &args.svg {
+            std::fs::write(path, &svg).map_err(|e| {
+                AppError::Failure(format!("cannot write SVG to {}: {e}", path.display()))
+            })?;
+        }
+        if let Some(path) = &args.png {
+            let png = super::svg::png_of(&svg).map_err(AppError::Failure)?;
+            std::fs::write(path, png).map_err(|e| {
+                AppError::Failure(format!("cannot write PNG to {}: {e}", path.display()))
+            })?;
+        }
     }
     let message = stop_message(&result, &cfg);
     let mut warnings = result.warnings.clone();

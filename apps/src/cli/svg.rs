@@ -259,7 +259,7 @@ pub fn plan_picture(mesh: &MeshSurface, result: &PlanResult, cfg: &PlanConfig) -
     let _ = writeln!(s, "<rect width=\"100%\" height=\"100%\" fill=\"#f5f5f5\"/>");
     let _ = writeln!(
         s,
-        "<text x=\"8\" y=\"20\" font-family=\"sans-serif\" font-size=\"15\" font-weight=\"bold\">{} grasps, metric {}: contacts (red), closing axis (dashed), gripper at its roll angle (green)</text>",
+        "<text x=\"8\" y=\"20\" font-family=\"sans-serif\" font-size=\"14\" font-weight=\"bold\">{} grasps, metric {}: contacts (red), closing axis (dashed), gripper (green)</text>",
         result.grasps.len(),
         cfg.metric.cli_name()
     );
@@ -299,6 +299,50 @@ pub fn plan_picture(mesh: &MeshSurface, result: &PlanResult, cfg: &PlanConfig) -
     }
     s.push_str("</svg>\n");
     s
+}
+
+/// Rasterises an SVG document to PNG bytes with resvg (text in the system's sans-serif font;
+/// without fonts installed the labels are left out, everything else is drawn).
+///
+/// # Errors
+/// A message when the SVG does not parse or the PNG cannot be encoded.
+pub fn png_of(svg: &str) -> Result<Vec<u8>, String> {
+    use resvg::{tiny_skia, usvg};
+    let mut options = usvg::Options::default();
+    let fonts = options.fontdb_mut();
+    fonts.load_system_fonts();
+    // fontdb maps the generic `sans-serif` to Arial, which Linux rarely has.
+    let family = ["DejaVu Sans", "Liberation Sans", "Noto Sans", "Arial"]
+        .into_iter()
+        .find(|name| {
+            fonts
+                .faces()
+                .any(|f| f.families.iter().any(|(n, _)| n == name))
+        })
+        .map(str::to_owned)
+        .or_else(|| {
+            fonts
+                .faces()
+                .next()
+                .and_then(|f| f.families.first())
+                .map(|(n, _)| n.clone())
+        });
+    if let Some(family) = family {
+        fonts.set_sans_serif_family(family);
+    }
+    let tree =
+        usvg::Tree::from_str(svg, &options).map_err(|e| format!("SVG does not parse: {e}"))?;
+    let size = tree.size().to_int_size();
+    let mut pixmap = tiny_skia::Pixmap::new(size.width(), size.height())
+        .ok_or_else(|| format!("cannot allocate a {}x{} image", size.width(), size.height()))?;
+    resvg::render(
+        &tree,
+        tiny_skia::Transform::identity(),
+        &mut pixmap.as_mut(),
+    );
+    pixmap
+        .encode_png()
+        .map_err(|e| format!("PNG encoding failed: {e}"))
 }
 
 #[cfg(test)]
