@@ -10,6 +10,8 @@
 //!   time parametrisation within velocity/acceleration limits, capsule self-collision and
 //!   table checks.
 //! - [`robot`]: the [`Robot`] trait every backend implements; [`sim`]: [`SimBaxter`].
+//! - `ros` (feature `ros`): `RosBaxter`, the real robot over ROS1, and a stand-in node that
+//!   serves a [`SimBaxter`] on Baxter's topics.
 //!
 //! Frames follow monogram notation: `X_BG` is the pose of the gripper frame G in Baxter's
 //! `base` frame B. Units are SI (m, rad, s); gripper positions are Baxter's percent.
@@ -56,6 +58,8 @@ pub mod error;
 pub mod ik;
 pub mod protocol;
 pub mod robot;
+#[cfg(feature = "ros")]
+pub mod ros;
 pub mod sim;
 pub mod trajectory;
 pub mod urdf_model;

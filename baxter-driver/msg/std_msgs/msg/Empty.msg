@@ -1,0 +1,1 @@
+# No fields: a message whose arrival is the information.
