@@ -68,5 +68,5 @@ START=$(date +%s)
 EXPECTED=4 run cargo test --locked -p baxter-driver --features ros --test ros_messages
 EXPECTED=6 run cargo test --locked -p baxter-driver --features ros --lib ros::
 # One scenario at a time: Baxter's topic names are global on the master.
-EXPECTED=4 run cargo test --locked -p baxter-grasp --features ros --test ros_baxter -- --test-threads=1
+EXPECTED=5 run cargo test --locked -p baxter-grasp --features ros --test ros_baxter -- --test-threads=1
 echo "--- ROS tests passed ($(( $(date +%s) - START )) s including the build)"

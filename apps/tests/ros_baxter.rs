@@ -387,3 +387,90 @@ fn ros_interop_with_rospy() {
     let status = child.0.wait().unwrap();
     assert!(status.success());
 }
+
+/// A master of this test's own on `port` (Debian's `rosmaster --core`), up and answering.
+fn own_master(port: u16, logs: &std::path::Path) -> Node {
+    let node = Node(
+        Command::new("rosmaster")
+            .args(["--core", "-p", &port.to_string(), "-w", "3"])
+            .env("ROS_LOG_DIR", logs)
+            .env("ROS_HOME", logs)
+            .stdout(Stdio::null())
+            .stderr(Stdio::null())
+            .spawn()
+            .expect("rosmaster starts (Debian's python3-rosmaster)"),
+    );
+    let addr = std::net::SocketAddr::from(([127, 0, 0, 1], port));
+    let t0 = Instant::now();
+    while std::net::TcpStream::connect_timeout(&addr, Duration::from_millis(200)).is_err() {
+        assert!(
+            t0.elapsed() < Duration::from_secs(20),
+            "rosmaster on {port} did not come up"
+        );
+        std::thread::sleep(Duration::from_millis(100));
+    }
+    node
+}
+
+#[test]
+fn ros_lost_master_is_reported_and_the_link_returns_with_it() {
+    // Runs where the other scenarios run (a master and Debian's ROS packages are there), but
+    // on a master of its own, which it kills and restarts.
+    let Some((_uri, _serial)) = master() else {
+        return;
+    };
+    let port = std::net::TcpListener::bind("127.0.0.1:0")
+        .and_then(|l| l.local_addr())
+        .map(|a| a.port())
+        .expect("a free port");
+    let uri = format!("http://127.0.0.1:{port}");
+    let logs = std::env::temp_dir().join(format!("baxter_ros_restart_{}", std::process::id()));
+    std::fs::create_dir_all(&logs).unwrap();
+    let first = own_master(port, &logs);
+    let _sim = spawn_sim(&uri, "/baxter_sim_restart");
+    let mut robot = connect(&uri, "/baxter_test_restart");
+    robot.enable().unwrap();
+    assert!(robot.joint_state(Arm::Left).is_ok());
+
+    // The master dies: calls fail with a typed error within the 2 s connection timeout (plus
+    // the supervisor's 0.25 s period), never hang.
+    drop(first);
+    let gone = Instant::now();
+    loop {
+        match robot.joint_state(Arm::Left) {
+            Err(RobotError::LostConnection { .. }) => break,
+            r => {
+                assert!(
+                    gone.elapsed() < Duration::from_secs(4),
+                    "master gone {:.1} s, still {r:?}",
+                    gone.elapsed().as_secs_f64()
+                );
+                std::thread::sleep(Duration::from_millis(50));
+            }
+        }
+    }
+    assert!(
+        gone.elapsed() >= Duration::from_secs(1),
+        "reported before the timeout"
+    );
+    assert!(matches!(
+        robot.command_joint_positions(Arm::Left, &NEUTRAL),
+        Err(RobotError::LostConnection { .. })
+    ));
+
+    // It returns on the same port knowing nothing: the backend and the stand-in register
+    // again, fresh joint states flow, and the robot can be enabled and commanded.
+    let _second = own_master(port, &logs);
+    let back = Instant::now();
+    while robot.joint_state(Arm::Left).is_err() {
+        assert!(
+            back.elapsed() < Duration::from_secs(30),
+            "the link did not come back with the master"
+        );
+        std::thread::sleep(Duration::from_millis(100));
+    }
+    robot.enable().unwrap();
+    let q = robot.joint_state(Arm::Left).unwrap().positions;
+    assert_eq!(q.len(), 7);
+    let _ = std::fs::remove_dir_all(&logs);
+}

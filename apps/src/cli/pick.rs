@@ -42,7 +42,7 @@ pub struct Args {
     /// Locate the object (a cube; --mesh is its mesh) in this camera image (PNG).
     #[arg(long, requires = "camera")]
     pub cube_image: Option<PathBuf>,
-    /// The camera of --cube-image: JSON with width, height, K[9], D[5] and X_WC[16], the camera's
+    /// The camera of --cube-image: JSON with width, height, `K[9]`, `D[5]` and `X_WC[16]`, the camera's
     /// pose in base (for the hand camera: the arm's FK times the hand-camera mount).
     #[arg(long, requires = "cube_image")]
     pub camera: Option<PathBuf>,
