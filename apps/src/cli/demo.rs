@@ -22,14 +22,12 @@ use super::svg::plan_picture;
 use crate::error::AppError;
 use crate::pick::backend::{FaultySim, sim_object};
 use crate::pick::error::PickError;
-use crate::pick::grasps::from_plan;
+use crate::pick::grasps::{GraspSpec, from_plan};
 use crate::pick::motion::pointing_down;
 use crate::pick::report::{ExecutionJson, PlacementJson};
 use crate::pick::run::{PickSetup, pick_on};
 use crate::pick::svg::PathPicture;
-use crate::planner::{
-    MetricKind, NoProgress, PlanConfig, PlanResult, SamplerKind, gripper_for, plan,
-};
+use crate::planner::{MetricKind, NoProgress, PlanConfig, SamplerKind, gripper_for, plan};
 
 /// Arguments of `demo`.
 #[derive(Debug, clap::Args)]
@@ -363,20 +361,25 @@ pub fn run(args: Args) -> Result<(), AppError> {
     ];
     picture.objects.extend(before);
     let targets = [
-        ("pawn", &pawn, &pawn_plan, X_BO_pawn, X_BO_pawn, pawn_id),
+        (
+            "pawn", &pawn, &pawn_plan, &pawn_cfg, X_BO_pawn, X_BO_pawn, pawn_id,
+        ),
         (
             "cube",
             &cube,
             &cube_plan,
+            &cube_cfg,
             X_BO_cube,
             X_BO_cube_true,
             cube_id,
         ),
     ];
-    for (name, m, result, X_BO_used, X_BO_true, id) in targets {
+    for (name, m, result, cfg, X_BO_used, X_BO_true, id) in targets {
         let t = Instant::now();
-        let (detail, obj) =
-            pick_object(&mut robot, &setup, name, result, &X_BO_used, &X_BO_true, id)?;
+        let grasps = from_plan(result, m, cfg).map_err(AppError::Failure)?;
+        let (detail, obj) = pick_object(
+            &mut robot, &setup, name, &grasps, &X_BO_used, &X_BO_true, id,
+        )?;
         picture.add_log(name, chain, &obj.1);
         picture.objects.push((
             format!("{name} after"),
@@ -458,14 +461,13 @@ fn pick_object(
     robot: &mut FaultySim,
     setup: &PickSetup,
     name: &'static str,
-    result: &PlanResult,
+    grasps: &[GraspSpec],
     X_BO_used: &Isometry3<f64>,
     X_BO_true: &Isometry3<f64>,
     id: usize,
 ) -> Result<(String, Picked), AppError> {
-    let grasps = from_plan(result);
     let t_sim = robot.time_s();
-    let run = pick_on(robot, setup, X_BO_used, &grasps).map_err(PickError::into_app)?;
+    let run = pick_on(robot, setup, X_BO_used, grasps).map_err(PickError::into_app)?;
     let target = setup.sequence.target_X_BO(X_BO_true);
     let fin = robot.sim.objects()[id].X_BO;
     let placement = PlacementJson::of(&fin, &target, 0.01);
@@ -484,7 +486,7 @@ fn pick_object(
         name,
         planned: grasps.len(),
         X_BO: rows4(X_BO_used),
-        execution: ExecutionJson::of(&run.log, &grasps),
+        execution: ExecutionJson::of(&run.log, grasps),
         placement,
         error: run.result.as_ref().err().map(ToString::to_string),
     };

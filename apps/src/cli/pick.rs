@@ -443,7 +443,8 @@ pub fn run(args: Args) -> Result<(), AppError> {
                 }
                 .into_app());
             }
-            (from_plan(&result), "planned", Some(msg))
+            let grasps = from_plan(&result, &mesh, &cfg).map_err(AppError::Failure)?;
+            (grasps, "planned", Some(msg))
         }
     };
     let grasps_ms = t.elapsed().as_secs_f64() * 1e3;

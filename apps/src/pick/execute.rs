@@ -302,13 +302,29 @@ fn pick_loop(
             ));
             continue;
         }
-        let X_BG = sequence.gripper_pose(X_BO, &g.X_OG);
-        let motion = match ex.planner.plan_grasp(q_overhead, X_BO, &X_BG, sequence) {
-            Ok(m) => m,
-            Err(r) => {
+        // The planned roll first, then the same contacts at the other collision-free rolls,
+        // nearest first; the grasp is rejected with the planned roll's reason.
+        let mut planned = None;
+        let mut first_rejection = None;
+        for X_OG in std::iter::once(&g.X_OG).chain(&g.other_rolls) {
+            let X_BG = sequence.gripper_pose(X_BO, X_OG);
+            match ex.planner.plan_grasp(q_overhead, X_BO, &X_BG, sequence) {
+                Ok(m) => {
+                    planned = Some(m);
+                    break;
+                }
+                Err(r) => {
+                    first_rejection.get_or_insert(r);
+                }
+            }
+        }
+        let motion = match (planned, first_rejection) {
+            (Some(m), _) => m,
+            (None, Some(r)) => {
                 ex.log.rejected.push((i, r));
                 continue;
             }
+            (None, None) => continue,
         };
         let q_now = ex.q_now("overhead")?;
         let to_overhead = if (&q_now - q_overhead).amax() > ex.params.settle_tolerance_rad {

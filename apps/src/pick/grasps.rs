@@ -4,7 +4,10 @@ use nalgebra::Isometry3;
 use serde::Deserialize;
 
 use super::pose::{MatrixJson, rigid_from_row_major};
-use crate::planner::PlanResult;
+use gripper_collision::{Grasp, ObjectGeometry, check_rolls};
+use mesh_sampling::MeshSurface;
+
+use crate::planner::{PlanConfig, PlanResult, checks};
 
 /// One grasp, in the object frame O.
 #[derive(Debug, Clone, PartialEq)]
@@ -15,17 +18,51 @@ pub struct GraspSpec {
     pub width: Option<f64>,
     /// The planner's score, if known.
     pub score: Option<f64>,
+    /// The same contacts at the other collision-free roll angles (`X_OG` each), nearest roll
+    /// first: tried in turn when the arm cannot execute `X_OG` (unreachable pre-grasp, the hand
+    /// meeting the table), before the grasp is rejected.
+    pub other_rolls: Vec<Isometry3<f64>>,
 }
 
-/// The grasps of a planning run, best first.
-pub fn from_plan(result: &PlanResult) -> Vec<GraspSpec> {
+/// The grasps of a planning run, best first, each with its other collision-free rolls (the
+/// planner's own check, so every alternative passed the same test as `X_OG`).
+///
+/// # Errors
+/// A message when the mesh or the configuration cannot be checked (they planned, so this
+/// means the inputs changed).
+pub fn from_plan(
+    result: &PlanResult,
+    mesh: &MeshSurface,
+    cfg: &PlanConfig,
+) -> Result<Vec<GraspSpec>, String> {
+    let object = ObjectGeometry::from_triangles(mesh.vertices(), mesh.triangles())
+        .map_err(|e| format!("collision geometry: {e}"))?;
+    let checks = checks(&object, cfg, result.table_z).map_err(|e| e.0)?;
+    let n = cfg.orientations;
     result
         .grasps
         .iter()
-        .map(|g| GraspSpec {
-            X_OG: g.X_OG,
-            width: Some(g.candidate.width),
-            score: Some(g.score),
+        .map(|g| {
+            let [a, b] = g.candidate.contacts;
+            let grasp = Grasp::new(a.p_OS, b.p_OS).map_err(|e| format!("grasp: {e}"))?;
+            let report = check_rolls(&grasp, &cfg.gripper, &checks);
+            let mut others: Vec<(usize, Isometry3<f64>)> = report
+                .rolls
+                .iter()
+                .enumerate()
+                .filter(|(i, r)| *i != g.roll_index && r.is_feasible())
+                .map(|(i, r)| {
+                    let d = i.abs_diff(g.roll_index);
+                    (d.min(n - d), r.X_OG)
+                })
+                .collect();
+            others.sort_by_key(|(d, _)| *d);
+            Ok(GraspSpec {
+                X_OG: g.X_OG,
+                width: Some(g.candidate.width),
+                score: Some(g.score),
+                other_rolls: others.into_iter().map(|(_, X)| X).collect(),
+            })
         })
         .collect()
 }
@@ -81,6 +118,7 @@ pub fn parse_grasps_json(text: &str) -> Result<Vec<GraspSpec>, String> {
                 ));
             }
             Ok(GraspSpec {
+                other_rolls: Vec::new(),
                 X_OG,
                 width: e.width,
                 score: e.score,

@@ -146,6 +146,7 @@ mod tests {
             X_OG,
             width: Some(0.04),
             score: None,
+            other_rolls: Vec::new(),
         };
         (FaultySim::new(sim), id, X_BO, g)
     }
@@ -178,6 +179,38 @@ mod tests {
         assert!((final_pos - want).norm() < 0.01, "{final_pos}");
         // Time increases along the waypoints.
         assert!(run.log.waypoints.windows(2).all(|w| w[1].t_s > w[0].t_s));
+    }
+
+    #[test]
+    fn an_unexecutable_roll_falls_back_to_the_grasps_other_rolls() {
+        let (mut robot, id, X_BO, g) = scene();
+        // The same contacts approached from below the table: no IK for the pre-grasp. The
+        // planner's other collision-free roll (the top approach) is tried before rejecting.
+        let from_below = Isometry3::from_parts(
+            g.X_OG.translation,
+            g.X_OG.rotation
+                * UnitQuaternion::from_axis_angle(&Vector3::y_axis(), std::f64::consts::PI),
+        );
+        let alone = GraspSpec {
+            X_OG: from_below,
+            ..g.clone()
+        };
+        let setup = PickSetup::new(Arm::Left, -0.2);
+        let run = pick_on(&mut robot, &setup, &X_BO, std::slice::from_ref(&alone)).unwrap();
+        assert!(
+            run.result.is_err(),
+            "a grasp from below the table must not plan"
+        );
+        let (mut robot, id2, X_BO, _) = scene();
+        let with_rolls = GraspSpec {
+            other_rolls: vec![g.X_OG],
+            ..alone
+        };
+        let run = pick_on(&mut robot, &setup, &X_BO, &[with_rolls]).unwrap();
+        assert_eq!(run.result.clone().unwrap(), 0);
+        assert!(run.log.rejected.is_empty());
+        assert_eq!(id, id2);
+        assert!(robot.sim.objects()[id].X_BO.translation.y > 0.44);
     }
 
     #[test]
