@@ -465,6 +465,20 @@ fn sorted_by_distance(key: &[f32; 4]) -> [usize; 4] {
     k.map(|x| (x & 3) as usize)
 }
 
+/// Pops entries off `stack[..*top]` until one's key (distance or entry time) is within `bound`,
+/// and returns its node; `None` when the stack runs out.
+#[inline]
+fn pop_within<T: PartialOrd + Copy>(stack: &[(u32, T)], top: &mut usize, bound: T) -> Option<u32> {
+    while *top > 0 {
+        *top -= 1;
+        let (child, key) = stack[*top];
+        if key <= bound {
+            return Some(child);
+        }
+    }
+    None
+}
+
 /// Lanes sorted by key, ascending (four elements: a fixed sorting network).
 #[inline(always)]
 fn sorted_lanes<T: PartialOrd + Copy>(key: &[T; 4]) -> [usize; 4] {
@@ -599,16 +613,7 @@ impl Bvh {
                 _ => {}
             }
             // Pop the next subtree that can still hold a closer point.
-            let mut next = None;
-            while top > 0 {
-                top -= 1;
-                let (child, d) = stack[top];
-                if d <= prune {
-                    next = Some(child);
-                    break;
-                }
-            }
-            match next {
+            match pop_within(&stack, &mut top, prune) {
                 Some(child) => node = child,
                 None => break,
             }
@@ -682,16 +687,7 @@ impl Bvh {
                 }
                 _ => {}
             }
-            let mut next = None;
-            while top > 0 {
-                top -= 1;
-                let (child, t) = stack[top];
-                if t <= best_t {
-                    next = Some(child);
-                    break;
-                }
-            }
-            match next {
+            match pop_within(&stack, &mut top, best_t) {
                 Some(child) => node = child,
                 None => break,
             }

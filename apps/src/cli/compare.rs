@@ -6,7 +6,7 @@ use std::collections::BTreeMap;
 use std::fmt::Write as _;
 use std::time::Instant;
 
-use grasp_sim::{ColliderChoice, ObjectModel, Protocol, SimGrasp, simulate};
+use grasp_sim::{ObjectModel, Protocol, SimGrasp, simulate};
 use mesh_sampling::MeshSurface;
 use rayon::prelude::*;
 use serde::Serialize;
@@ -342,11 +342,7 @@ fn simulate_rows(
     table: &mut [RowJson],
     poses: &[(nalgebra::Isometry3<f64>, f64)],
 ) -> Result<SimulationJson, AppError> {
-    let choice = match args.collider {
-        ColliderArg::Decomposition => ColliderChoice::Decomposition,
-        ColliderArg::Mesh => ColliderChoice::Mesh,
-    };
-    let object = ObjectModel::from_mesh(mesh, choice)
+    let object = ObjectModel::from_mesh(mesh, args.collider.choice())
         .map_err(|e| AppError::BadInput(format!("--simulate: {e}")))?;
     let protocol = Protocol {
         trials: args.trials,
@@ -426,10 +422,7 @@ fn simulate_rows(
         .collect();
     Ok(SimulationJson {
         trials: args.trials,
-        collider: match args.collider {
-            ColliderArg::Decomposition => "decomposition",
-            ColliderArg::Mesh => "mesh",
-        },
+        collider: args.collider.name(),
         mass: cfg.mass,
         grasps: distinct.len(),
         correlations,

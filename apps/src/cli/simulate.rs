@@ -20,6 +20,24 @@ pub enum ColliderArg {
     Mesh,
 }
 
+impl ColliderArg {
+    /// The grasp-sim collider it selects.
+    pub fn choice(self) -> ColliderChoice {
+        match self {
+            Self::Decomposition => ColliderChoice::Decomposition,
+            Self::Mesh => ColliderChoice::Mesh,
+        }
+    }
+
+    /// Its name on the command line and in JSON.
+    pub fn name(self) -> &'static str {
+        match self {
+            Self::Decomposition => "decomposition",
+            Self::Mesh => "mesh",
+        }
+    }
+}
+
 /// Flags of `simulate`.
 #[derive(Debug, Clone, clap::Args)]
 pub struct Args {
@@ -201,10 +219,7 @@ pub fn run(args: Args) -> Result<(), AppError> {
     )
     .map_err(|e| bad(format!("--mesh {}: {e}", args.mesh.display())))?;
     let grasps = read_grasps(&args.grasps)?;
-    let choice = match args.collider {
-        ColliderArg::Decomposition => ColliderChoice::Decomposition,
-        ColliderArg::Mesh => ColliderChoice::Mesh,
-    };
+    let choice = args.collider.choice();
     let object = ObjectModel::from_mesh(&mesh, choice)
         .map_err(|e| bad(format!("--mesh {}: {e}", args.mesh.display())))?;
     let protocol = Protocol {
@@ -261,10 +276,7 @@ pub fn run(args: Args) -> Result<(), AppError> {
     };
     let out = SimulateJson {
         mesh: args.mesh.display().to_string(),
-        collider: match args.collider {
-            ColliderArg::Decomposition => "decomposition",
-            ColliderArg::Mesh => "mesh",
-        },
+        collider: args.collider.name(),
         decomposition_volume_ratio: object.decomposition().map(|d| d.volume_ratio),
         decomposition_parts: object.decomposition().map(|d| d.parts),
         trials: args.trials,

@@ -399,16 +399,29 @@ struct Scored {
     feasible: Option<Option<(usize, f64, Isometry3<f64>)>>,
 }
 
-/// How many of the top `n` non-rejected candidates of the pool are checked feasible.
-fn top_feasible(pool: &[Scored], n: usize, higher: bool) -> usize {
-    let mut order: Vec<usize> = (0..pool.len())
-        .filter(|&i| !matches!(pool[i].feasible, Some(None)))
-        .collect();
+/// Indices of the pool's candidates that `keep` accepts, best first (ties by index).
+fn ranked(pool: &[Scored], higher: bool, keep: impl Fn(&Scored) -> bool) -> Vec<usize> {
+    let mut order: Vec<usize> = (0..pool.len()).filter(|&i| keep(&pool[i])).collect();
     order.sort_by(|&a, &b| better((pool[a].score, a), (pool[b].score, b), higher));
     order
+}
+
+/// Not collision-rejected (unchecked or feasible).
+fn not_rejected(s: &Scored) -> bool {
+    !matches!(s.feasible, Some(None))
+}
+
+/// Checked and feasible.
+fn is_feasible(s: &Scored) -> bool {
+    matches!(s.feasible, Some(Some(_)))
+}
+
+/// How many of the top `n` non-rejected candidates of the pool are checked feasible.
+fn top_feasible(pool: &[Scored], n: usize, higher: bool) -> usize {
+    ranked(pool, higher, not_rejected)
         .iter()
         .take(n)
-        .filter(|&&i| matches!(pool[i].feasible, Some(Some(_))))
+        .filter(|&&i| is_feasible(&pool[i]))
         .count()
 }
 
@@ -512,12 +525,9 @@ pub fn plan(
         let t = Instant::now();
         let mut feasible;
         loop {
-            let mut order: Vec<usize> = (0..pool.len())
-                .filter(|&i| !matches!(pool[i].feasible, Some(None)))
-                .collect();
-            order.sort_by(|&a, &b| better((pool[a].score, a), (pool[b].score, b), higher));
+            let order = ranked(&pool, higher, not_rejected);
             let top = &order[..order.len().min(cfg.top)];
-            feasible = top.iter().filter(|&&i| pool[i].feasible.is_some()).count();
+            feasible = top.iter().filter(|&&i| is_feasible(&pool[i])).count();
             let unchecked: Vec<usize> = match cfg.check_depth {
                 CheckDepth::Top => top
                     .iter()
@@ -589,10 +599,7 @@ pub fn plan(
         .map(|s| s.score)
         .min_by(|&a, &b| better((a, 0), (b, 0), higher))
         .unwrap_or(0.0);
-    let mut order: Vec<usize> = (0..pool.len())
-        .filter(|&i| matches!(pool[i].feasible, Some(Some(_))))
-        .collect();
-    order.sort_by(|&a, &b| better((pool[a].score, a), (pool[b].score, b), higher));
+    let mut order = ranked(&pool, higher, is_feasible);
     order.truncate(cfg.top);
     let grasps = order
         .into_iter()
