@@ -5,7 +5,6 @@
 #![allow(non_snake_case)]
 
 use std::path::{Path, PathBuf};
-use std::process::Command;
 
 use cube_vision::camera::look_at;
 use cube_vision::render::{self, Light, Noise, Scene, Solid, Table};
@@ -13,49 +12,13 @@ use mesh_sampling::{LoadOptions, MeshSurface, RawMesh, RepairOptions, shapes};
 use nalgebra::{Isometry3, Point3, Vector3};
 use serde_json::Value;
 
-const BIN: &str = env!("CARGO_BIN_EXE_baxter-grasp");
-const FIXTURES: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/../../shared/fixtures");
+mod common;
+use common::{FIXTURES, run, tmp, write_obj};
+
 const TABLE_Z: f64 = -0.2;
-
-struct Run {
-    code: i32,
-    stdout: String,
-    stderr: String,
-}
-
-fn run(args: &[&str]) -> Run {
-    let out = Command::new(BIN)
-        .args(args)
-        .output()
-        .expect("run baxter-grasp");
-    Run {
-        code: out.status.code().unwrap_or(-1),
-        stdout: String::from_utf8_lossy(&out.stdout).into_owned(),
-        stderr: String::from_utf8_lossy(&out.stderr).into_owned(),
-    }
-}
-
-fn tmp(name: &str) -> PathBuf {
-    let dir = std::env::temp_dir().join(format!("baxter-grasp-pick-tests-{}", std::process::id()));
-    std::fs::create_dir_all(&dir).unwrap();
-    dir.join(name)
-}
 
 fn s(p: &Path) -> &str {
     p.to_str().unwrap()
-}
-
-fn write_obj(raw: &RawMesh, name: &str) -> PathBuf {
-    let mut t = String::new();
-    for p in &raw.positions {
-        t.push_str(&format!("v {} {} {}\n", p.x, p.y, p.z));
-    }
-    for f in &raw.triangles {
-        t.push_str(&format!("f {} {} {}\n", f[0] + 1, f[1] + 1, f[2] + 1));
-    }
-    let path = tmp(name);
-    std::fs::write(&path, t).unwrap();
-    path
 }
 
 /// A pose file putting the mesh's bounding-box centre at (x, y) on the table, turned by `yaw`.

@@ -6,57 +6,14 @@
 //! check passing at the reported roll angle, and scores sorted.
 
 use std::path::{Path, PathBuf};
-use std::process::Command;
 
 use gripper_collision::{Checks, Grasp, ObjectGeometry, ParallelGripper, TablePlane, check_roll};
-use mesh_sampling::{LoadOptions, MeshSurface, RawMesh, RepairOptions, shapes};
+use mesh_sampling::{LoadOptions, MeshSurface, RepairOptions, shapes};
 use nalgebra::{Matrix4, Point3, Vector3};
 use serde_json::Value;
 
-const BIN: &str = env!("CARGO_BIN_EXE_baxter-grasp");
-const FIXTURES: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/../../shared/fixtures");
-
-fn fixture(rel: &str) -> PathBuf {
-    Path::new(FIXTURES).join(rel)
-}
-
-struct Run {
-    code: i32,
-    stdout: String,
-    stderr: String,
-}
-
-fn run(args: &[&str]) -> Run {
-    let out = Command::new(BIN)
-        .args(args)
-        .output()
-        .expect("run baxter-grasp");
-    Run {
-        code: out.status.code().unwrap_or(-1),
-        stdout: String::from_utf8_lossy(&out.stdout).into_owned(),
-        stderr: String::from_utf8_lossy(&out.stderr).into_owned(),
-    }
-}
-
-fn tmp(name: &str) -> PathBuf {
-    let dir = std::env::temp_dir().join(format!("baxter-grasp-plan-tests-{}", std::process::id()));
-    std::fs::create_dir_all(&dir).unwrap();
-    dir.join(name)
-}
-
-/// Writes a procedural mesh as OBJ (the CLI reads files).
-fn write_obj(raw: &RawMesh, name: &str) -> PathBuf {
-    let mut s = String::new();
-    for p in &raw.positions {
-        s.push_str(&format!("v {} {} {}\n", p.x, p.y, p.z));
-    }
-    for t in &raw.triangles {
-        s.push_str(&format!("f {} {} {}\n", t[0] + 1, t[1] + 1, t[2] + 1));
-    }
-    let path = tmp(name);
-    std::fs::write(&path, s).unwrap();
-    path
-}
+mod common;
+use common::{Run, fixture, run, tmp, write_obj};
 
 fn plan_json(mesh: &Path, extra: &[&str]) -> (Run, Value) {
     let mesh = mesh.to_str().unwrap();

@@ -1,0 +1,62 @@
+//! Helpers shared by the CLI test binaries: running `baxter-grasp`, scratch files, fixtures.
+//! Each binary uses a subset, hence the `dead_code` allowance.
+
+#![allow(dead_code)]
+
+use std::path::{Path, PathBuf};
+use std::process::Command;
+
+use mesh_sampling::RawMesh;
+
+pub const BIN: &str = env!("CARGO_BIN_EXE_baxter-grasp");
+pub const FIXTURES: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/../../shared/fixtures");
+
+/// A file under `../shared/fixtures`.
+pub fn fixture(rel: &str) -> PathBuf {
+    Path::new(FIXTURES).join(rel)
+}
+
+/// What one run of the binary did.
+pub struct Run {
+    pub code: i32,
+    pub stdout: String,
+    pub stderr: String,
+}
+
+/// Runs `baxter-grasp` with `args`.
+pub fn run(args: &[&str]) -> Run {
+    let out = Command::new(BIN)
+        .args(args)
+        .output()
+        .expect("run baxter-grasp");
+    Run {
+        code: out.status.code().unwrap_or(-1),
+        stdout: String::from_utf8_lossy(&out.stdout).into_owned(),
+        stderr: String::from_utf8_lossy(&out.stderr).into_owned(),
+    }
+}
+
+/// A scratch path, in a directory of this test binary and process.
+pub fn tmp(name: &str) -> PathBuf {
+    let dir = std::env::temp_dir().join(format!(
+        "baxter-grasp-{}-{}",
+        env!("CARGO_CRATE_NAME"),
+        std::process::id()
+    ));
+    std::fs::create_dir_all(&dir).unwrap();
+    dir.join(name)
+}
+
+/// Writes a procedural mesh as OBJ (the CLI reads files).
+pub fn write_obj(raw: &RawMesh, name: &str) -> PathBuf {
+    let mut s = String::new();
+    for p in &raw.positions {
+        s.push_str(&format!("v {} {} {}\n", p.x, p.y, p.z));
+    }
+    for t in &raw.triangles {
+        s.push_str(&format!("f {} {} {}\n", t[0] + 1, t[1] + 1, t[2] + 1));
+    }
+    let path = tmp(name);
+    std::fs::write(&path, s).unwrap();
+    path
+}
