@@ -10,8 +10,12 @@
 //!
 //! Closest point: leaves of a node are tested nearest first, then the nearest inner child is
 //! entered and the others are stacked with their distances; anything whose squared box
-//! distance exceeds the best so far is pruned, and a triangle is skipped when its plane alone
-//! is already farther. Ray casts use the same tree with slab tests, nearest entry first.
+//! distance exceeds the best so far is pruned. In a leaf, every triangle first gets a
+//! branch-free lower bound (distance to its plane, combined with the lateral distance from the
+//! foot of the perpendicular to a circle holding the triangle); only triangles whose bound is
+//! below the best so far get the exact test, which pays far from a finely tessellated surface
+//! (robust force closure's 1.5 cm perturbations), where many triangles are almost as near.
+//! Ray casts use the same tree with slab tests, nearest entry first.
 
 use nalgebra::{Point3, Vector3};
 
@@ -62,14 +66,60 @@ struct BNode {
     count: u32,
 }
 
-/// A triangle as the inner loops read it: corner `a` and edges `b - a`, `c - a` (m), and the
-/// unit normal (zero for a degenerate triangle, which disables the plane early-out).
+/// A triangle as the inner loops read it: corner `a` and edges `b - a`, `c - a` (m), the
+/// unit normal (zero for a degenerate triangle), and a circle in its plane that holds it
+/// (centre `c`, radius `r`, m). Normal and circle give the cheap lower bound that decides
+/// whether the exact closest-point test is needed.
 #[derive(Clone, Copy, Debug)]
 struct Tri {
     a: Vector3<f64>,
     ab: Vector3<f64>,
     ac: Vector3<f64>,
     n: Vector3<f64>,
+    c: Vector3<f64>,
+    r: f64,
+}
+
+impl Tri {
+    /// A lower bound of the squared distance (m^2) from `p` to the triangle: the squared
+    /// distance to its plane plus the squared distance, in the plane, from the foot of the
+    /// perpendicular to the circle. Branch-free, so a leaf's bounds are computed together.
+    #[inline(always)]
+    fn lower_bound2(&self, p: &Vector3<f64>) -> f64 {
+        let plane = self.n.dot(&(p - self.a));
+        let plane2 = plane * plane;
+        let foot2 = (p - self.c).norm_squared() - plane2;
+        let lateral = (foot2.max(0.0).sqrt() - self.r).max(0.0);
+        plane2 + lateral * lateral
+    }
+}
+
+/// The best triangle so far of a closest-point query.
+struct Nearest {
+    d2: f64,
+    /// Boxes are entered while their f32 distance is within this: a relative slack far above
+    /// f32 rounding, so no box that may hold the answer is skipped.
+    prune: f32,
+    k: usize,
+    offset: Vector3<f64>,
+    location: Location,
+}
+
+impl Nearest {
+    /// Tests leaf-order triangle `k` exactly and keeps it if it is strictly closer.
+    #[inline(always)]
+    fn offer(&mut self, k: usize, t: &Tri, p: &Vector3<f64>) {
+        let ap = p - t.a;
+        let (offset, location) = closest_on_triangle(&ap, t);
+        let d2 = (ap - offset).norm_squared();
+        if d2 < self.d2 {
+            self.d2 = d2;
+            self.prune = ((d2 * (1.0 + 1e-5)) as f32).min(f32::MAX);
+            self.k = k;
+            self.offset = offset;
+            self.location = location;
+        }
+    }
 }
 
 /// Which part of a triangle a closest point lies on; edges and vertices numbered locally
@@ -496,8 +546,9 @@ fn sorted_lanes<T: PartialOrd + Copy>(key: &[T; 4]) -> [usize; 4] {
     o
 }
 
-/// Traversal stack capacity: at most three entries per level of four-wide nodes.
-const STACK: usize = 3 * MAX_DEPTH;
+/// Traversal stack capacity: at most three entries per level of four-wide nodes, plus the
+/// scratch slots a node writes past the top.
+const STACK: usize = 3 * MAX_DEPTH + 4;
 
 impl Bvh {
     /// Builds the tree; `triangles` must index `vertices` (checked by repair) and be non-empty.
@@ -537,11 +588,20 @@ impl Bvh {
                 let (ab, ac) = (b - a, c - a);
                 let n = ab.cross(&ac);
                 let len = n.norm();
+                let centroid = (a + b + c) / 3.0;
+                let r = (a - centroid)
+                    .norm()
+                    .max((b - centroid).norm())
+                    .max((c - centroid).norm());
                 Tri {
                     a,
                     ab,
                     ac,
                     n: if len > 0.0 { n / len } else { Vector3::zeros() },
+                    c: centroid,
+                    // Grown far beyond the rounding of the centroid and of the lateral
+                    // distance, so the bound never exceeds the true distance.
+                    r: r + 1e-9 * (largest + r),
                 }
             })
             .collect();
@@ -556,11 +616,13 @@ impl Bvh {
     pub fn closest_point(&self, p: &Point3<f64>) -> Closest {
         let pf = [p.x as f32, p.y as f32, p.z as f32];
         let pv = p.coords;
-        let mut best_d2 = f64::INFINITY;
-        // Boxes are entered while their f32 distance is within this of the best: a relative
-        // slack far above f32 rounding, so no box that may hold the answer is skipped.
-        let mut prune = f32::MAX;
-        let mut best = (0usize, Vector3::zeros(), Location::Vertex(0));
+        let mut best = Nearest {
+            d2: f64::INFINITY,
+            prune: f32::MAX,
+            k: 0,
+            offset: Vector3::zeros(),
+            location: Location::Vertex(0),
+        };
         let mut stack = [(0u32, 0.0f32); STACK];
         let mut top = 0usize;
         let mut node = 0u32;
@@ -568,74 +630,63 @@ impl Bvh {
             let n = &self.nodes[node as usize];
             let d2 = box_distances2(n, &pf);
             let order = sorted_by_distance(&d2);
-            let mut descend = None;
+            // Inner children within reach go on the stack farthest first, so the nearest is
+            // popped next; written unconditionally and kept by moving `top`, without branches.
             for &lane in order.iter().rev() {
-                if d2[lane] > prune {
-                    continue;
-                }
-                if n.count[lane] > 0 {
-                    continue;
-                }
-                if let Some(prev) = descend.replace((n.child[lane], d2[lane])) {
-                    stack[top] = prev;
-                    top += 1;
-                }
+                stack[top] = (n.child[lane], d2[lane]);
+                top += usize::from(d2[lane] <= best.prune && n.count[lane] == 0);
             }
             for &lane in &order {
-                if d2[lane] > prune {
+                if d2[lane] > best.prune {
                     break;
                 }
                 let count = n.count[lane] as usize;
-                if count == 0 {
-                    continue;
-                }
-                let first = n.child[lane] as usize;
-                for (k, t) in self.tris[first..first + count].iter().enumerate() {
-                    let ap = pv - t.a;
-                    let plane = t.n.dot(&ap);
-                    if plane * plane >= best_d2 {
-                        continue;
-                    }
-                    let (offset, location) = closest_on_triangle(&ap, t);
-                    let d2 = (ap - offset).norm_squared();
-                    if d2 < best_d2 {
-                        best_d2 = d2;
-                        prune = ((d2 * (1.0 + 1e-5)) as f32).min(f32::MAX);
-                        best = (first + k, offset, location);
-                    }
+                if count > 0 {
+                    self.closest_in_leaf(n.child[lane] as usize, count, &pv, &mut best);
                 }
             }
-            match descend {
-                Some((child, d)) if d <= prune => {
-                    node = child;
-                    continue;
-                }
-                _ => {}
-            }
-            // Pop the next subtree that can still hold a closer point.
-            match pop_within(&stack, &mut top, prune) {
+            // The nearest child, or the next subtree that can still hold a closer point.
+            match pop_within(&stack, &mut top, best.prune) {
                 Some(child) => node = child,
                 None => break,
             }
         }
-        if best_d2 == f64::INFINITY {
+        if best.d2 == f64::INFINITY {
             // Only for points so far away (beyond about 1e19 m) that the f32 box distances
-            // overflow: test every triangle.
+            // overflow: test every triangle (the first one is always taken).
+            best.d2 = f64::MAX;
             for (k, t) in self.tris.iter().enumerate() {
-                let ap = pv - t.a;
-                let (offset, location) = closest_on_triangle(&ap, t);
-                let d2 = (ap - offset).norm_squared();
-                if d2 < best_d2 || k == 0 {
-                    best_d2 = d2;
-                    best = (k, offset, location);
-                }
+                best.offer(k, t, &pv);
             }
         }
-        let (k, offset, location) = best;
         Closest {
-            triangle: self.ids[k],
-            point: Point3::from(self.tris[k].a + offset),
-            location,
+            triangle: self.ids[best.k],
+            point: Point3::from(self.tris[best.k].a + best.offset),
+            location: best.location,
+        }
+    }
+
+    /// Offers the triangles of the leaf `first..first + count` to `best`: lower bounds for all
+    /// of them first, then the exact test for those whose bound is below the best so far.
+    #[inline(always)]
+    fn closest_in_leaf(&self, first: usize, count: usize, p: &Vector3<f64>, best: &mut Nearest) {
+        let leaf = &self.tris[first..first + count];
+        let mut bound = [0.0f64; LEAF_MAX];
+        let mut mask = 0u32;
+        for (k, t) in leaf.iter().enumerate().take(LEAF_MAX) {
+            bound[k] = t.lower_bound2(p);
+            mask |= u32::from(bound[k] < best.d2) << k;
+        }
+        while mask != 0 {
+            let k = mask.trailing_zeros() as usize;
+            mask &= mask - 1;
+            if bound[k] < best.d2 {
+                best.offer(first + k, &leaf[k], p);
+            }
+        }
+        // Leaves longer than LEAF_MAX exist only at MAX_DEPTH: their tail is tested directly.
+        for (k, t) in leaf.iter().enumerate().skip(LEAF_MAX) {
+            best.offer(first + k, t, p);
         }
     }
 

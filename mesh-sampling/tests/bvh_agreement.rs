@@ -154,6 +154,25 @@ fn query_points(mesh: &MeshSurface, n: usize, seed: u64) -> Vec<Point3<f64>> {
         .collect()
 }
 
+/// Points near the surface, as robust force closure asks for them: vertices moved by up to a
+/// tenth of the diagonal, where many triangles are almost equally near and the lower bounds
+/// that skip them are tight.
+fn near_points(mesh: &MeshSurface, n: usize, seed: u64) -> Vec<Point3<f64>> {
+    let step = 0.1 * mesh.diagonal();
+    let mut rng = ChaCha8Rng::seed_from_u64(seed);
+    let v = mesh.vertices();
+    (0..n)
+        .map(|_| {
+            let p = v[rng.random_range(0..v.len())];
+            p + Vector3::new(
+                rng.random_range(-step..step),
+                rng.random_range(-step..step),
+                rng.random_range(-step..step),
+            )
+        })
+        .collect()
+}
+
 proptest! {
     #![proptest_config(ProptestConfig::with_cases(48))]
 
@@ -162,7 +181,8 @@ proptest! {
         let mesh = random_shape(kind, seed);
         let reference = parry(&mesh);
         let scale = mesh.diagonal();
-        for q in query_points(&mesh, 24, seed.wrapping_add(1)) {
+        let near = near_points(&mesh, 24, seed.wrapping_add(2));
+        for q in query_points(&mesh, 24, seed.wrapping_add(1)).into_iter().chain(near) {
             let p = mesh.project_point(&q).unwrap();
             let brute = brute_distance(&mesh, &q);
             prop_assert!((p.distance() - brute).abs() <= 1e-12 * scale, "{} vs {}", p.distance(), brute);
