@@ -7,7 +7,7 @@
 //! nested types replaced by their own md5; so a wrong nested type shows up in every parent.
 #![cfg(feature = "ros")]
 
-use baxter_driver::ros::msgs::{baxter_core_msgs, geometry_msgs, sensor_msgs, std_msgs};
+use baxter_driver::ros::msgs::{baxter_core_msgs, geometry_msgs, sensor_msgs, std_msgs, tf2_msgs};
 use roslibrust::{RosMessageType, RosServiceType};
 
 fn md5<T: RosMessageType>() -> (&'static str, &'static str) {
@@ -113,6 +113,29 @@ fn std_and_geometry_msgs_md5_sums_match_ros() {
         ),
         ("geometry_msgs/Twist", "9f195f881246fdfa2798d1d3eebca84a"),
         ("geometry_msgs/Wrench", "4f539cf138b23283b520fd271b567936"),
+    ];
+    assert_eq!(got, published);
+}
+
+/// `/tf`'s message and the geometry messages it nests (Debian's python3-geometry-msgs and
+/// python3-tf2-msgs).
+#[test]
+fn tf2_msgs_md5_sums_match_ros() {
+    let got = [
+        md5::<geometry_msgs::Transform>(),
+        md5::<geometry_msgs::TransformStamped>(),
+        md5::<tf2_msgs::TFMessage>(),
+    ];
+    let published = [
+        (
+            "geometry_msgs/Transform",
+            "ac9eff44abf714214112b05d54a3cf9b",
+        ),
+        (
+            "geometry_msgs/TransformStamped",
+            "b5764a33bfeb3588febc2682852579b0",
+        ),
+        ("tf2_msgs/TFMessage", "94810edda583a504dfda3829e70d7eec"),
     ];
     assert_eq!(got, published);
 }

@@ -11,7 +11,8 @@ use tokio::runtime::Runtime;
 use tokio::task::JoinHandle;
 
 use super::master::{MasterView, MasterWatch};
-use super::msgs::{baxter_core_msgs as bcm, sensor_msgs, std_msgs};
+use super::msgs::{baxter_core_msgs as bcm, sensor_msgs, std_msgs, tf2_msgs};
+use super::tf::{TfError, TfTree, isometry_from_msg};
 use super::topics;
 use crate::description::{Arm, BaxterModel};
 use crate::robot::{
@@ -151,6 +152,10 @@ struct Shared {
     endpoints: [Option<(bcm::EndpointState, Instant)>; 2],
     images: [Option<(sensor_msgs::Image, Instant)>; 2],
     infos: [Option<sensor_msgs::CameraInfo>; 2],
+    /// The newest transform of every frame on `/tf` (once subscribed).
+    tf: TfTree,
+    /// The last `/tf` transform refused, for error messages.
+    tf_refused: Option<String>,
     /// Targets streamed at the stream rate, per arm.
     commands: [Option<Vec<f64>>; 2],
     /// A fault seen by the streamer: reported by the next call, cleared by enable/reset.
@@ -176,6 +181,9 @@ struct Link {
     /// subscription makes the robot send ~1 MB images, so none is made until asked for.
     cameras: Mutex<Vec<JoinHandle<()>>>,
     camera_subscribed: Mutex<[bool; 2]>,
+    /// `/tf` is subscribed by the first [`RosBaxter::lookup_transform`] (its reader joins
+    /// `cameras`): on a robot it carries every link at 100 Hz or more.
+    tf_subscribed: Mutex<bool>,
 }
 
 impl Drop for Link {
@@ -243,6 +251,44 @@ async fn subscribe_camera(
     link.camera_subscribed
         .lock()
         .unwrap_or_else(|p| p.into_inner())[i] = true;
+    Ok(())
+}
+
+/// Subscribes to `/tf` (once per link); every transform goes into the shared tree.
+async fn subscribe_tf(link: &Link, shared: &Arc<Mutex<Shared>>) -> Result<(), String> {
+    if *link.tf_subscribed.lock().unwrap_or_else(|p| p.into_inner()) {
+        return Ok(());
+    }
+    let mut sub = link
+        .node
+        .subscribe::<tf2_msgs::TFMessage>(topics::TF, 100)
+        .await
+        .map_err(|e| format!("registering {}: {e}", topics::TF))?;
+    let shared = shared.clone();
+    let reader = tokio::spawn(async move {
+        while let Some(m) = sub.next().await {
+            let Ok(m) = m else { continue };
+            let now = Instant::now();
+            let mut s = lock(&shared);
+            for t in &m.transforms {
+                let stored = isometry_from_msg(&t.transform)
+                    .map_err(|reason| TfError::BadTransform {
+                        parent: t.header.frame_id.clone(),
+                        child: t.child_frame_id.clone(),
+                        reason,
+                    })
+                    .and_then(|X| s.tf.insert(&t.header.frame_id, &t.child_frame_id, X, now));
+                if let Err(e) = stored {
+                    s.tf_refused = Some(e.to_string());
+                }
+            }
+        }
+    });
+    link.cameras
+        .lock()
+        .unwrap_or_else(|p| p.into_inner())
+        .push(reader);
+    *link.tf_subscribed.lock().unwrap_or_else(|p| p.into_inner()) = true;
     Ok(())
 }
 
@@ -418,6 +464,7 @@ async fn connect_link(options: &RosOptions, shared: &Arc<Mutex<Shared>>) -> Resu
         readers,
         cameras: Mutex::new(Vec::new()),
         camera_subscribed: Mutex::new([false; 2]),
+        tf_subscribed: Mutex::new(false),
         node,
     };
     let timeout = std_msgs::Float64 {
@@ -774,6 +821,71 @@ impl RosBaxter {
             |l| &l.speed_ratio[idx(arm)],
             &std_msgs::Float64 { data: ratio },
         )
+    }
+
+    /// The pose of frame `source` in frame `target` from `/tf`, `X_TS` (e.g. `("base",
+    /// "pawn")` for a tagged object's `X_BO`), chained through the frame tree.
+    ///
+    /// Subscribes to `/tf` on the first call, and accepts only transforms received after the
+    /// call began, so a moved object is never reported where it was. Frame names may carry
+    /// ROS1's leading `/`.
+    ///
+    /// # Errors
+    /// [`RobotError::Timeout`] naming both frames (and the frames that did arrive) when no
+    /// fresh chain arrives within `timeout_s`; [`RobotError::LostConnection`];
+    /// [`RobotError::InvalidCommand`] for a bad timeout or an empty frame name.
+    pub fn lookup_transform(
+        &mut self,
+        target: &str,
+        source: &str,
+        timeout_s: f64,
+    ) -> Result<Isometry3<f64>, RobotError> {
+        if !(timeout_s.is_finite() && timeout_s > 0.0) {
+            return Err(RobotError::InvalidCommand(format!(
+                "tf timeout must be finite and > 0 s, got {timeout_s}"
+            )));
+        }
+        if super::tf::frame_name(target).is_empty() || super::tf::frame_name(source).is_empty() {
+            return Err(RobotError::InvalidCommand(format!(
+                "tf frame names must not be empty, got {target:?} and {source:?}"
+            )));
+        }
+        let since = Instant::now();
+        let link = self.link()?;
+        let wait = Duration::from_secs_f64(self.options.startup_timeout_s);
+        self.runtime.block_on(async {
+            match tokio::time::timeout(wait, subscribe_tf(&link, &self.shared)).await {
+                Ok(r) => r.map_err(lost),
+                Err(_) => Err(lost(format!(
+                    "subscribing to {} took over {} s",
+                    topics::TF,
+                    self.options.startup_timeout_s
+                ))),
+            }
+        })?;
+        let mut last = String::new();
+        let what = || format!("the transform {target} -> {source} on {}", topics::TF);
+        let r = self.poll(&what(), timeout_s, |r| {
+            r.link()?;
+            let s = lock(&r.shared);
+            match s.tf.lookup(target, source, Some(since)) {
+                Ok(X) => Ok(Some(X)),
+                Err(e) => {
+                    last = match &s.tf_refused {
+                        Some(refused) => format!("{e}; last refused: {refused}"),
+                        None => e.to_string(),
+                    };
+                    Ok(None)
+                }
+            }
+        });
+        match r {
+            Err(RobotError::Timeout { waited_s, .. }) => Err(RobotError::Timeout {
+                what: format!("{} ({last})", what()),
+                waited_s,
+            }),
+            other => other,
+        }
     }
 
     /// The arm's endpoint pose in `base` from its `endpoint_state`, `X_BE`.

@@ -16,6 +16,9 @@
 //!   when the master returns.
 //! - [`serve_sim`] puts a [`SimBaxter`](crate::SimBaxter) behind the same interface (the
 //!   `baxter-sim-node` binary), so the whole path runs over a real master without a robot.
+//! - `/tf`: [`RosBaxter::lookup_transform`] reads the pose of any frame (a tagged object, say)
+//!   in any other from the transforms on `/tf`, chained through the frame tree ([`tf`]); the
+//!   stand-in publishes `base -> <object>` for the objects in its scene.
 //! - [`msgs`]: the message types, generated at build time from the crate's `msg/` definitions;
 //!   their md5 sums equal the robot's.
 //!
@@ -35,6 +38,7 @@ mod backend;
 mod master;
 pub mod msgs;
 mod sim_node;
+pub mod tf;
 pub mod topics;
 
 pub use backend::{GripperConfig, RosBaxter, RosOptions, go_args};

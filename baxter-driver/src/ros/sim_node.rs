@@ -11,6 +11,11 @@
 //! state's id (`calibrate`, `go`, `configure`, `stop`, `no_op`), acknowledging each through
 //! the state's `command_sender` and `command_sequence`. When the master goes away it keeps
 //! simulating and re-registers when the master returns.
+//!
+//! The objects added to the simulation ([`SimBaxter::add_object`]) are gripped, carried and
+//! released by the grippers as in the simulation itself, and their poses are published on
+//! `/tf` as `base -> <object name>` at [`SimNodeOptions::tf_rate_hz`], as the course's visual
+//! tags were.
 
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::{Arc, Mutex};
@@ -20,7 +25,8 @@ use roslibrust::ros1::{NodeHandle, Publisher};
 use tokio::sync::mpsc;
 
 use super::master::{MasterView, MasterWatch};
-use super::msgs::{baxter_core_msgs as bcm, geometry_msgs, sensor_msgs, std_msgs};
+use super::msgs::{baxter_core_msgs as bcm, geometry_msgs, sensor_msgs, std_msgs, tf2_msgs};
+use super::tf::msg_from_isometry;
 use super::topics;
 use crate::description::Arm;
 use crate::robot::{Robot, RobotError};
@@ -41,6 +47,8 @@ pub struct SimNodeOptions {
     pub gripper_id: u32,
     /// Joint command timeout until one is published on `joint_command_timeout` (s, default 0.2).
     pub command_timeout_s: f64,
+    /// Rate of the objects' `base -> <name>` transforms on `/tf` (Hz, default 10; 0 = never).
+    pub tf_rate_hz: f64,
 }
 
 impl SimNodeOptions {
@@ -53,6 +61,7 @@ impl SimNodeOptions {
             camera_rate_hz: 1.0,
             gripper_id: 65538,
             command_timeout_s: 0.2,
+            tf_rate_hz: 10.0,
         }
     }
 }
@@ -74,6 +83,7 @@ struct Outputs {
     gripper: [Publisher<bcm::EndEffectorState>; 2],
     image: [Publisher<sensor_msgs::Image>; 2],
     info: [Publisher<sensor_msgs::CameraInfo>; 2],
+    tf: Publisher<tf2_msgs::TFMessage>,
     readers: Vec<tokio::task::JoinHandle<()>>,
 }
 
@@ -180,6 +190,7 @@ async fn register(
                 false
             ),
         ],
+        tf: adv!(tf2_msgs::TFMessage, topics::TF.into(), false),
         readers,
         _node: node,
     })
@@ -393,6 +404,27 @@ impl Node {
         }
     }
 
+    /// `base -> <name>` for every object, at its current pose.
+    fn object_transforms(&self) -> tf2_msgs::TFMessage {
+        let stamp = now_stamp();
+        tf2_msgs::TFMessage {
+            transforms: self
+                .sim
+                .objects()
+                .iter()
+                .map(|o| geometry_msgs::TransformStamped {
+                    header: std_msgs::Header {
+                        seq: self.seq,
+                        stamp: stamp.clone(),
+                        frame_id: "base".into(),
+                    },
+                    child_frame_id: o.name.clone(),
+                    transform: msg_from_isometry(&o.X_BO),
+                })
+                .collect(),
+        }
+    }
+
     fn gripper_state(&mut self, arm: Arm) -> bcm::EndEffectorState {
         let g = self.sim.gripper_state(arm).ok();
         let h = &self.handled[idx(arm)];
@@ -488,6 +520,12 @@ pub async fn serve_sim(sim: SimBaxter, options: SimNodeOptions) -> Result<(), Ro
             options.rate_hz
         )));
     }
+    if !(options.tf_rate_hz.is_finite() && options.tf_rate_hz >= 0.0) {
+        return Err(RobotError::InvalidCommand(format!(
+            "tf_rate_hz must be finite and >= 0, got {}",
+            options.tf_rate_hz
+        )));
+    }
     let (tx, mut rx) = mpsc::unbounded_channel();
     let first = register(&options, &tx)
         .await
@@ -508,6 +546,7 @@ pub async fn serve_sim(sim: SimBaxter, options: SimNodeOptions) -> Result<(), Ro
     tick.set_missed_tick_behavior(tokio::time::MissedTickBehavior::Delay);
     let mut last = Instant::now();
     let mut last_camera = Instant::now();
+    let mut last_tf: Option<Instant> = None;
     let rendering = Arc::new(AtomicBool::new(false));
     loop {
         tick.tick().await;
@@ -529,6 +568,13 @@ pub async fn serve_sim(sim: SimBaxter, options: SimNodeOptions) -> Result<(), Ro
             let _ = o.endpoint[idx(arm)].publish(&e).await;
             let g = node.gripper_state(arm);
             let _ = o.gripper[idx(arm)].publish(&g).await;
+        }
+        let tf_due = node.options.tf_rate_hz > 0.0
+            && last_tf.is_none_or(|t| t.elapsed().as_secs_f64() >= 1.0 / node.options.tf_rate_hz);
+        if tf_due && !node.sim.objects().is_empty() {
+            last_tf = Some(Instant::now());
+            let m = node.object_transforms();
+            let _ = o.tf.publish(&m).await;
         }
         let cam_period = if node.options.camera_rate_hz > 0.0 {
             1.0 / node.options.camera_rate_hz
@@ -608,4 +654,39 @@ pub fn run_sim(sim: SimBaxter, options: SimNodeOptions) -> Result<(), RobotError
         .build()
         .map_err(|e| RobotError::Fault(format!("starting the ROS runtime: {e}")))?;
     runtime.block_on(serve_sim(sim, options))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::sim::{SimConfig, SimObject};
+    use nalgebra::{Isometry3, Vector3};
+
+    #[test]
+    fn objects_are_published_as_base_to_name_transforms() {
+        let mut sim = SimBaxter::new(SimConfig::default()).unwrap();
+        let X_BO = Isometry3::new(Vector3::new(0.7, 0.3, -0.18), Vector3::z() * 0.4);
+        sim.add_object(SimObject::cuboid("box", Vector3::repeat(0.04), X_BO))
+            .unwrap();
+        let options = SimNodeOptions::new("http://127.0.0.1:11311");
+        assert_eq!(options.tf_rate_hz, 10.0);
+        let node = Node {
+            sim,
+            timeout_s: [0.2; 2],
+            options,
+            last_command: [None, None],
+            handled: Default::default(),
+            seq: 7,
+        };
+        let m = node.object_transforms();
+        assert_eq!(m.transforms.len(), 1);
+        let t = &m.transforms[0];
+        assert_eq!(
+            (t.header.frame_id.as_str(), t.child_frame_id.as_str()),
+            ("base", "box")
+        );
+        let back = super::super::tf::isometry_from_msg(&t.transform).unwrap();
+        assert!((back.translation.vector - X_BO.translation.vector).norm() < 1e-12);
+        assert!(back.rotation.angle_to(&X_BO.rotation) < 1e-12);
+    }
 }

@@ -12,6 +12,8 @@ pub const SET_SUPER_ENABLE: &str = "/robot/set_super_enable";
 pub const SET_SUPER_STOP: &str = "/robot/set_super_stop";
 /// `std_msgs/Empty`: clears a stop or an error.
 pub const SET_SUPER_RESET: &str = "/robot/set_super_reset";
+/// `tf2_msgs/TFMessage`: transforms between named frames (robot links, tagged objects).
+pub const TF: &str = "/tf";
 
 /// `baxter_core_msgs/JointCommand` of an arm, streamed at 100 Hz while it moves.
 pub fn joint_command(arm: Arm) -> String {
@@ -78,6 +80,7 @@ mod tests {
             "/robot/end_effector/right_gripper/state"
         );
         assert_eq!(camera_image(Arm::Left), "/cameras/left_hand_camera/image");
+        assert_eq!(TF, "/tf");
         assert_eq!(
             camera_info(Arm::Left),
             "/cameras/left_hand_camera/camera_info"
