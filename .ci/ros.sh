@@ -65,8 +65,11 @@ run() {
     fi
 }
 START=$(date +%s)
-EXPECTED=4 run cargo test --locked -p baxter-driver --features ros --test ros_messages
-EXPECTED=6 run cargo test --locked -p baxter-driver --features ros --lib ros::
+EXPECTED=5 run cargo test --locked -p baxter-driver --features ros --test ros_messages
+EXPECTED=11 run cargo test --locked -p baxter-driver --features ros --lib ros::
 # One scenario at a time: Baxter's topic names are global on the master.
 EXPECTED=5 run cargo test --locked -p baxter-grasp --features ros --test ros_baxter -- --test-threads=1
+# `baxter-grasp pick --backend ros --tf-frame` against the stand-in with an object in its scene.
+EXPECTED=2 run cargo test --locked -p baxter-grasp --features ros --test ros_pick -- --test-threads=1
+EXPECTED=1 run cargo test --locked -p baxter-grasp --features ros --test ros_camera
 echo "--- ROS tests passed ($(( $(date +%s) - START )) s including the build)"

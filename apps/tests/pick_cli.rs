@@ -104,24 +104,24 @@ fn each_grasp(mesh: &Path, pose: &Path, extra: &[&str], name: &str) -> usize {
     placed
 }
 
-/// The issue asks for at least 4 of 5 grasps placed, or a precise reason for each that is not:
-/// with today's planner several grasps approach from the side low on the object (the wrist
-/// meets the table) or point back at the robot, so the reasons are what is checked, plus at
-/// least one real pick per shape.
+/// The issue asks for at least 4 of 5 grasps placed, and a precise reason for each that is not.
+/// `pick` plans with the arm's reach check (the default), so the 5 grasps are ones whose whole
+/// sequence the arm can execute; with the course planner (`--no-reach-check`) grasps pointing
+/// back at the robot, or low side grasps where the wrist meets the table, placed 1 to 3 of 5.
 #[test]
 fn procedural_shapes_each_grasp_placed_or_explained() {
     let cylinder = surface(shapes::cylinder(0.016, 0.09, 48).unwrap());
     let path = write_obj(&shapes::cylinder(0.016, 0.09, 48).unwrap(), "cylinder.obj");
     let (pose, _) = pose_file(&cylinder, 0.7, 0.3, 0.0, "cylinder_pose.json");
     let n = each_grasp(&path, &pose, &["--points", "surface"], "cylinder");
-    assert!(n >= 1, "cylinder: {n} of 5 placed");
+    assert!(n >= 4, "cylinder: {n} of 5 placed");
 
     let boxy = shapes::cuboid(Vector3::new(0.03, 0.035, 0.08)).unwrap();
     let mesh = surface(boxy.clone());
     let path = write_obj(&boxy, "box.obj");
     let (pose, _) = pose_file(&mesh, 0.68, 0.25, 0.0, "box_pose.json");
     let n = each_grasp(&path, &pose, &["--points", "surface"], "box");
-    assert!(n >= 1, "box: {n} of 5 placed");
+    assert!(n >= 4, "box: {n} of 5 placed");
 }
 
 #[test]
@@ -135,8 +135,83 @@ fn course_pawn_and_nozzle_each_grasp_placed_or_explained() {
             MeshSurface::load(&path, &LoadOptions::new(), &RepairOptions::default()).unwrap();
         let (pose, _) = pose_file(&mesh, 0.7, 0.3, yaw, &format!("{file}.pose.json"));
         let n = each_grasp(&path, &pose, &["--points", "surface"], file);
-        assert!(n >= 1, "{file}: no grasp placed the object");
+        assert!(n >= 4, "{file}: {n} of 5 placed");
     }
+}
+
+/// The reach check is on by default, named in the plan message, and `--no-reach-check` gives
+/// the course planner's grasps: on this cylinder the course's first feasible rolls include
+/// approaches the left arm cannot execute, the reach-checked ones are all executable.
+#[test]
+fn reach_check_is_the_default_and_can_be_turned_off() {
+    let raw = shapes::cylinder(0.016, 0.09, 48).unwrap();
+    let mesh = surface(raw.clone());
+    let path = write_obj(&raw, "cyl_reach.obj");
+    let (pose, _) = pose_file(&mesh, 0.7, 0.3, 0.0, "cyl_reach_pose.json");
+    let placed = |extra: &[&str], name: &str| {
+        let out = tmp(&format!("{name}.json"));
+        let mut args = vec![
+            "pick",
+            "--mesh",
+            s(&path),
+            "--object-pose",
+            s(&pose),
+            "--points",
+            "surface",
+            "--each-grasp",
+            "--quiet",
+            "--json",
+            s(&out),
+        ];
+        args.extend_from_slice(extra);
+        let r = run(&args);
+        assert!(r.code == 0 || r.code == 3, "{name}: {}", r.stderr);
+        let j = json(&out);
+        let each = j["each_grasp"].as_array().unwrap().clone();
+        let planning_failures = each
+            .iter()
+            .filter(|e| {
+                ["unreachable", "path_incomplete", "collision"]
+                    .contains(&e["rejected"]["kind"].as_str().unwrap_or(""))
+            })
+            .count();
+        let n = each
+            .iter()
+            .filter(|e| e["placed"].as_bool().unwrap())
+            .count();
+        (
+            n,
+            planning_failures,
+            j["plan_message"].as_str().unwrap().to_string(),
+        )
+    };
+    let (on, on_failures, on_msg) = placed(&[], "reach_on");
+    let (off, off_failures, off_msg) = placed(&["--no-reach-check"], "reach_off");
+    assert!(on_msg.contains("reach check (left arm)"), "{on_msg}");
+    assert!(!off_msg.contains("reach check"), "{off_msg}");
+    assert_eq!(on_failures, 0, "reach-checked grasps all plan");
+    assert!(
+        off_failures >= 2,
+        "course grasps: {off_failures} not executable"
+    );
+    assert!(
+        on >= 4 && on > off,
+        "placed {on} with, {off} without the reach check"
+    );
+    // `plan` itself is unchanged: its grasps are the `--no-reach-check` ones.
+    let plan_out = tmp("cyl_reach_plan.json");
+    let r = run(&[
+        "plan",
+        "--mesh",
+        s(&path),
+        "--points",
+        "surface",
+        "--quiet",
+        "--json",
+        s(&plan_out),
+    ]);
+    assert_eq!(r.code, 0, "{}", r.stderr);
+    assert!(json(&plan_out)["message"].as_str().unwrap() == off_msg);
 }
 
 #[test]
@@ -254,6 +329,9 @@ fn unreachable_object_is_a_typed_error_and_nothing_moves() {
     let j = json(&out);
     assert!(j["waypoints"].as_array().unwrap().is_empty());
     assert!(j["gripper_events"].as_array().unwrap().is_empty());
+    // Nothing passes the reach check, so the course's grasps are reported with their reasons.
+    let msg = j["plan_message"].as_str().unwrap();
+    assert!(msg.contains("none reachable"), "{msg}");
     let rejected = j["rejected_grasps"].as_array().unwrap();
     assert_eq!(rejected.len(), 5);
     assert!(
@@ -480,21 +558,44 @@ fn ros_backend_and_bad_inputs_are_refused_with_reasons() {
     let mesh = surface(raw.clone());
     let path = write_obj(&raw, "cyl6.obj");
     let (pose, _) = pose_file(&mesh, 0.7, 0.3, 0.0, "cyl6_pose.json");
-    let r = run(&[
-        "pick",
-        "--mesh",
-        s(&path),
-        "--object-pose",
-        s(&pose),
-        "--backend",
-        "ros",
-    ]);
-    assert_eq!(r.code, 2);
-    assert!(
-        r.stderr.contains("rebuild with --features ros"),
-        "{}",
-        r.stderr
-    );
+    if cfg!(feature = "ros") {
+        // A ROS build tries to connect: no master there is a typed error, nothing moved.
+        let r = run(&[
+            "pick",
+            "--mesh",
+            s(&path),
+            "--object-pose",
+            s(&pose),
+            "--backend",
+            "ros",
+            "--master-uri",
+            "http://127.0.0.1:9",
+            "--ros-startup-timeout",
+            "1",
+        ]);
+        assert_ne!(r.code, 0);
+        assert!(
+            r.stderr.contains("connect to http://127.0.0.1:9"),
+            "{}",
+            r.stderr
+        );
+    } else {
+        let r = run(&[
+            "pick",
+            "--mesh",
+            s(&path),
+            "--object-pose",
+            s(&pose),
+            "--backend",
+            "ros",
+        ]);
+        assert_eq!(r.code, 2);
+        assert!(
+            r.stderr.contains("rebuild with --features ros"),
+            "{}",
+            r.stderr
+        );
+    }
     let r = run(&["pick", "--mesh", s(&path), "--tf-frame", "pawn_tag"]);
     assert_eq!(r.code, 2);
     assert!(

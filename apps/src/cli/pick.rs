@@ -1,5 +1,6 @@
 //! `pick`: plan (or read) grasps on a mesh, find the object, choose the first grasp whose whole
-//! sequence the arm can execute, and pick and place the object (simulated by default).
+//! sequence the arm can execute, and pick and place the object (simulated by default; on the
+//! robot or `baxter-sim-node` over ROS1 with `--backend ros` in a build with feature `ros`).
 
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
@@ -18,20 +19,21 @@ use super::{ModelArgs, OutputArgs, load_mesh};
 use crate::error::AppError;
 use crate::locate_cube::ColorArg;
 use crate::pick::backend::{
-    ArmArg, BackendKind, FaultySim, lowest_z_B, require_available, sim_object,
+    ArmArg, BackendKind, FaultySim, RosConnect, lowest_z_B, object_name, require_available,
+    sim_object,
 };
 use crate::pick::error::{PickError, summarize};
-use crate::pick::grasps::{from_plan, parse_grasps_json};
+use crate::pick::grasps::{parse_grasps_json, plan_for_pick};
 use crate::pick::pose::{cube_pose, parse_pose_json};
 use crate::pick::report::{ExecutionJson, PlacementJson, RejectedJson, rejected_json};
 use crate::pick::run::{PickRun, PickSetup, pick_on};
 use crate::pick::sequence::PlaceTarget;
 use crate::pick::svg::PathPicture;
-use crate::planner::{MetricKind, NoProgress, plan};
+use crate::planner::MetricKind;
 
 /// Arguments of `pick`.
 #[derive(Debug, clap::Args)]
-#[command(group(ArgGroup::new("pose_source").required(true).args(["object_pose", "cube_image", "tf_frame"])))]
+#[command(group(ArgGroup::new("pose_source").required(true).args(["object_pose", "cube_image", "tf_frame", "cube_from_camera"])))]
 pub struct Args {
     #[command(flatten)]
     pub model: ModelArgs,
@@ -56,9 +58,30 @@ pub struct Args {
     /// object's lowest point.
     #[arg(long, default_value_t = -0.2, allow_negative_numbers = true)]
     pub table_z: f64,
-    /// The object's pose from this /tf frame (ROS backend only).
+    /// The object's pose from this /tf frame, chained to `base` (ROS backend only); after the
+    /// place the frame is read again to report where the object ended.
     #[arg(long)]
     pub tf_frame: Option<String>,
+    /// Locate the cube (--mesh is its mesh) in one image from the arm's hand camera topic, the
+    /// camera's pose from FK and the hand-camera mount (ROS backend only).
+    #[arg(long)]
+    pub cube_from_camera: bool,
+    /// Longest wait for a /tf frame (s).
+    #[arg(long, default_value_t = 5.0, allow_negative_numbers = true)]
+    pub tf_timeout: f64,
+    /// The ROS master for --backend ros (default: $ROS_MASTER_URI, else http://127.0.0.1:11311).
+    #[arg(long)]
+    pub master_uri: Option<String>,
+    /// Longest wait for the master and the robot's first states (s, --backend ros).
+    #[arg(long, default_value_t = 10.0, allow_negative_numbers = true)]
+    pub ros_startup_timeout: f64,
+    /// Refuse to move on joint states older than this (s, --backend ros; the robot's default
+    /// is 0.1).
+    #[arg(long, allow_negative_numbers = true)]
+    pub ros_max_state_age: Option<f64>,
+    /// States or a master silent this long are a lost connection (s, --backend ros; default 1).
+    #[arg(long, allow_negative_numbers = true)]
+    pub ros_connection_timeout: Option<f64>,
     /// Grasps to execute, in order: `baxter-grasp plan --json` output. Without it the grasps
     /// are planned here with the planner flags below.
     #[arg(long)]
@@ -108,6 +131,12 @@ pub struct Args {
     /// Try every grasp on its own in a fresh simulation and report each outcome (sim only).
     #[arg(long)]
     pub each_grasp: bool,
+    /// Plan grasps as the course does (feasible = collision-free) instead of keeping only
+    /// grasps whose whole sequence the arm can execute (the default reach check: the arm's
+    /// IK, Cartesian segments and collision checks are part of the planner's feasibility
+    /// stage). Grasps from --grasps are always taken as they are.
+    #[arg(long)]
+    pub no_reach_check: bool,
     /// Draw the arm's path to this SVG file.
     #[arg(long)]
     pub svg: Option<PathBuf>,
@@ -121,14 +150,14 @@ pub struct Args {
 /// Where the object pose came from.
 #[derive(Debug, Clone, Serialize)]
 pub struct PoseSourceJson {
-    /// `file` or `cube_image`.
+    /// `file`, `cube_image`, `tf` or `hand_camera`.
     pub kind: &'static str,
-    /// The file.
+    /// The file, the /tf frame, or the camera topic.
     pub path: String,
-    /// Located cube centre (m, base), for `cube_image`.
+    /// Located cube centre (m, base), for `cube_image` and `hand_camera`.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub cube_center: Option<[f64; 3]>,
-    /// Located cube yaw (rad), for `cube_image`.
+    /// Located cube yaw (rad), for `cube_image` and `hand_camera`.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub cube_yaw_rad: Option<f64>,
 }
@@ -152,7 +181,7 @@ pub struct EachJson {
 #[derive(Debug, Serialize)]
 #[allow(non_snake_case)]
 pub struct PickJson {
-    /// `sim`.
+    /// `sim` or `ros`.
     pub backend: &'static str,
     /// `left` or `right`.
     pub arm: &'static str,
@@ -176,12 +205,13 @@ pub struct PickJson {
     /// Chosen, rejected, waypoints, gripper events.
     #[serde(flatten)]
     pub execution: ExecutionJson,
-    /// Final object pose vs target (sim).
+    /// Final object pose vs target: the simulation's, or over ROS the --tf-frame read after
+    /// the place (null over ROS without --tf-frame, or when the pick failed).
     pub placement: Option<PlacementJson>,
     /// Per-grasp outcomes (`--each-grasp`).
     #[serde(skip_serializing_if = "Option::is_none")]
     pub each_grasp: Option<Vec<EachJson>>,
-    /// Whether the pick completed (and, in sim, placed within tolerance).
+    /// Whether the pick completed and, where the final pose is known, placed within tolerance.
     pub success: bool,
     /// The error, if any.
     pub error: Option<String>,
@@ -270,12 +300,7 @@ pub fn object_pose(
     let image = image::open(img)
         .map_err(|e| AppError::BadInput(format!("cannot read image {}: {e}", img.display())))?
         .to_rgb8();
-    let config = LocateConfig {
-        cube_size: args.cube_size,
-        table_z: args.table_z,
-        color: color_target(args.cube_color),
-        ..LocateConfig::default()
-    };
+    let config = locate_config(args);
     let (X_BO, p, yaw) = locate_cube(&image, &camera, &config, mesh, &img.display().to_string())
         .map_err(PickError::into_app)?;
     Ok((
@@ -283,6 +308,98 @@ pub fn object_pose(
         PoseSourceJson {
             kind: "cube_image",
             path: img.display().to_string(),
+            cube_center: Some([p.x, p.y, p.z]),
+            cube_yaw_rad: Some(yaw),
+        },
+    ))
+}
+
+/// The cube-vision settings of the --cube-* flags.
+fn locate_config(args: &Args) -> LocateConfig {
+    LocateConfig {
+        cube_size: args.cube_size,
+        table_z: args.table_z,
+        color: color_target(args.cube_color),
+        ..LocateConfig::default()
+    }
+}
+
+#[cfg_attr(not(feature = "ros"), allow(dead_code))]
+/// A robot's camera image as cube-vision's image and camera: the intrinsics it came with, no
+/// distortion (Baxter's `camera_info` for rectified use), and `X_BC` as the camera's pose.
+///
+/// # Errors
+/// [`PickError::BadParameter`] for an image whose size, encoding or intrinsics cube-vision
+/// cannot use.
+pub fn vision_input(img: &baxter_driver::Image) -> Result<(image::RgbImage, Camera), PickError> {
+    use baxter_driver::robot::ImageEncoding;
+    let bad = |m: String| PickError::BadParameter(format!("hand camera image: {m}"));
+    let n = img.width as usize * img.height as usize;
+    let bpp = img.encoding.bytes_per_pixel();
+    if img.data.len() != n * bpp {
+        return Err(bad(format!(
+            "{}x{} with {} bytes, expected {}",
+            img.width,
+            img.height,
+            img.data.len(),
+            n * bpp
+        )));
+    }
+    let rgb: Vec<u8> = match img.encoding {
+        ImageEncoding::Rgb8 => img.data.clone(),
+        ImageEncoding::Bgra8 => img
+            .data
+            .chunks_exact(4)
+            .flat_map(|p| [p[2], p[1], p[0]])
+            .collect(),
+        ImageEncoding::Mono8 => img.data.iter().flat_map(|&v| [v, v, v]).collect(),
+        other => return Err(bad(format!("encoding {other:?} is not supported"))),
+    };
+    let image = image::RgbImage::from_raw(img.width, img.height, rgb)
+        .ok_or_else(|| bad("buffer does not match its size".into()))?;
+    let k = &img.intrinsics;
+    let camera = Camera::new(
+        img.width,
+        img.height,
+        cube_vision::Intrinsics {
+            fx: k.fx,
+            fy: k.fy,
+            cx: k.cx,
+            cy: k.cy,
+            skew: 0.0,
+        },
+        cube_vision::Distortion::default(),
+        img.X_BC,
+    )
+    .map_err(|e| bad(e.to_string()))?;
+    Ok((image, camera))
+}
+
+#[cfg_attr(not(feature = "ros"), allow(dead_code))]
+/// Locates the cube in one image from `arm`'s hand camera on `robot`.
+///
+/// # Errors
+/// [`PickError::Robot`] when no image arrives, [`PickError::CubeNotFound`] naming the topic.
+pub fn cube_from_camera(
+    robot: &mut dyn Robot,
+    arm: Arm,
+    config: &LocateConfig,
+    mesh: &MeshSurface,
+    topic: &str,
+) -> Result<(Isometry3<f64>, PoseSourceJson), PickError> {
+    let img = robot.camera_image(arm).map_err(|e| PickError::Robot {
+        stage: format!("read an image from {topic}"),
+        attempt: 0,
+        source: e,
+        stop: "nothing was moving".into(),
+    })?;
+    let (image, camera) = vision_input(&img)?;
+    let (X_BO, p, yaw) = locate_cube(&image, &camera, config, mesh, topic)?;
+    Ok((
+        X_BO,
+        PoseSourceJson {
+            kind: "hand_camera",
+            path: topic.to_string(),
             cube_center: Some([p.x, p.y, p.z]),
             cube_yaw_rad: Some(yaw),
         },
@@ -394,19 +511,188 @@ pub fn sim_with_object(
     Ok((FaultySim::new(sim), id))
 }
 
+/// Flags only one backend can honour, and the /tf timeout.
+fn check_backend_flags(args: &Args) -> Result<(), AppError> {
+    match args.backend {
+        BackendKind::Sim => {
+            if args.tf_frame.is_some() {
+                return Err(PickError::NeedsRos { flag: "--tf-frame" }.into_app());
+            }
+            if args.cube_from_camera {
+                return Err(PickError::NeedsRos {
+                    flag: "--cube-from-camera",
+                }
+                .into_app());
+            }
+        }
+        BackendKind::Ros => {
+            for (flag, given) in [
+                ("--each-grasp", args.each_grasp),
+                ("--sim-estop-at", args.sim_estop_at.is_some()),
+            ] {
+                if given {
+                    return Err(AppError::BadInput(format!(
+                        "{flag} needs --backend sim (it runs fresh simulations), got --backend ros"
+                    )));
+                }
+            }
+        }
+    }
+    if !(args.tf_timeout.is_finite() && args.tf_timeout > 0.0) {
+        return Err(AppError::BadInput(format!(
+            "--tf-timeout must be finite and > 0 s, got {}",
+            args.tf_timeout
+        )));
+    }
+    Ok(())
+}
+
+#[cfg_attr(not(feature = "ros"), allow(dead_code))]
+/// The `--master-uri` and `--ros-*` flags.
+pub fn ros_connect(args: &Args) -> RosConnect {
+    RosConnect {
+        master_uri: args.master_uri.clone(),
+        startup_timeout_s: args.ros_startup_timeout,
+        max_state_age_s: args.ros_max_state_age,
+        connection_timeout_s: args.ros_connection_timeout,
+    }
+}
+
+/// What the execution stage produced, on either backend.
+struct Outcome {
+    run: PickRun,
+    /// The object's pose after the pick, where known (sim; ROS with --tf-frame).
+    final_X_BO: Option<Isometry3<f64>>,
+    /// Why the final pose could not be read (ROS).
+    final_error: Option<PickError>,
+    each: Option<Vec<EachJson>>,
+}
+
+/// The object pose over ROS: from /tf, the hand camera, or the flags as in simulation.
+#[cfg(feature = "ros")]
+fn ros_object_pose(
+    args: &Args,
+    mesh: &MeshSurface,
+    robot: &mut baxter_driver::ros::RosBaxter,
+) -> Result<(Isometry3<f64>, PoseSourceJson), AppError> {
+    if let Some(frame) = &args.tf_frame {
+        let X_BO = crate::pick::backend::tf_pose(robot, frame, args.tf_timeout)
+            .map_err(PickError::into_app)?;
+        return Ok((
+            X_BO,
+            PoseSourceJson {
+                kind: "tf",
+                path: frame.clone(),
+                cube_center: None,
+                cube_yaw_rad: None,
+            },
+        ));
+    }
+    if args.cube_from_camera {
+        let arm: Arm = args.arm.into();
+        let topic = baxter_driver::ros::topics::camera_image(arm);
+        return cube_from_camera(robot, arm, &locate_config(args), mesh, &topic)
+            .map_err(PickError::into_app);
+    }
+    object_pose(args, mesh)
+}
+
+/// The pick on the robot over ROS; with --tf-frame the object's final pose is read from /tf.
+#[cfg(feature = "ros")]
+fn run_on_ros(
+    robot: &mut baxter_driver::ros::RosBaxter,
+    args: &Args,
+    setup: &PickSetup,
+    X_BO: &Isometry3<f64>,
+    grasps: &[crate::pick::grasps::GraspSpec],
+) -> Result<Outcome, AppError> {
+    let run = pick_on(robot, setup, X_BO, grasps).map_err(PickError::into_app)?;
+    let (mut final_X_BO, mut final_error) = (None, None);
+    if let (Some(frame), Ok(_)) = (&args.tf_frame, &run.result) {
+        match crate::pick::backend::tf_pose(robot, frame, args.tf_timeout) {
+            Ok(X) => final_X_BO = Some(X),
+            Err(e) => final_error = Some(e),
+        }
+    }
+    Ok(Outcome {
+        run,
+        final_X_BO,
+        final_error,
+        each: None,
+    })
+}
+
+/// The pick in simulation (and each grasp alone with --each-grasp).
+fn run_on_sim(
+    args: &Args,
+    name: &str,
+    mesh: &MeshSurface,
+    X_BO: Isometry3<f64>,
+    setup: &PickSetup,
+    grasps: &[crate::pick::grasps::GraspSpec],
+) -> Result<Outcome, AppError> {
+    let (table_z, seed) = (setup.table_z, args.model.seed);
+    let mut each = None;
+    if args.each_grasp {
+        let mut v = Vec::new();
+        for (k, g) in grasps.iter().enumerate() {
+            let (mut robot, id) =
+                sim_with_object(name, mesh, X_BO, table_z, seed).map_err(PickError::into_app)?;
+            let r = pick_on(&mut robot, setup, &X_BO, std::slice::from_ref(g))
+                .map_err(PickError::into_app)?;
+            let fin = robot.sim.objects()[id].X_BO;
+            let err = (fin.translation.vector - r.target_X_BO.translation.vector).norm();
+            v.push(EachJson {
+                index: k,
+                placed: r.result.is_ok() && err <= args.place_tolerance,
+                position_error_m: r.result.is_ok().then_some(err),
+                rejected: r.log.rejected.first().map(|(_, why)| rejected_json(k, why)),
+                error: r.result.as_ref().err().map(ToString::to_string),
+            });
+        }
+        each = Some(v);
+    }
+    // The report's main run: the normal pick over all grasps.
+    let (mut robot, id) =
+        sim_with_object(name, mesh, X_BO, table_z, seed).map_err(PickError::into_app)?;
+    if each.is_none() {
+        robot.estop_at_s = args.sim_estop_at;
+    }
+    let run = pick_on(&mut robot, setup, &X_BO, grasps).map_err(PickError::into_app)?;
+    Ok(Outcome {
+        run,
+        final_X_BO: Some(robot.sim.objects()[id].X_BO),
+        final_error: None,
+        each,
+    })
+}
+
 /// Runs `pick`.
 ///
 /// # Errors
-/// Bad input (2), no executable grasp or failed attempts or no cube (3), driver failure (1).
+/// Bad input (2), no executable grasp or failed attempts or no cube or no /tf frame (3),
+/// driver failure, including a lost ROS connection (1).
 pub fn run(args: Args) -> Result<(), AppError> {
     let t0 = Instant::now();
     require_available(args.backend).map_err(PickError::into_app)?;
-    if args.tf_frame.is_some() {
-        return Err(PickError::NeedsRos { flag: "--tf-frame" }.into_app());
-    }
+    check_backend_flags(&args)?;
     let mesh = load_mesh(&args.model)?;
+    let name = object_name(&args.model.mesh);
+    #[cfg(feature = "ros")]
+    let mut ros = match args.backend {
+        BackendKind::Ros => Some(
+            crate::pick::backend::connect_ros(&ros_connect(&args)).map_err(PickError::into_app)?,
+        ),
+        BackendKind::Sim => None,
+    };
+    #[cfg(feature = "ros")]
+    let (X_BO, pose_source) = match ros.as_mut() {
+        Some(robot) => ros_object_pose(&args, &mesh, robot)?,
+        None => object_pose(&args, &mesh)?,
+    };
+    #[cfg(not(feature = "ros"))]
     let (X_BO, pose_source) = object_pose(&args, &mesh)?;
-    let table_z = if args.cube_image.is_some() {
+    let table_z = if args.cube_image.is_some() || args.cube_from_camera {
         args.table_z
     } else {
         lowest_z_B(&mesh, &X_BO)
@@ -415,11 +701,6 @@ pub fn run(args: Args) -> Result<(), AppError> {
     let inputs_ms = t0.elapsed().as_secs_f64() * 1e3;
 
     let t = Instant::now();
-    let name = args
-        .model
-        .mesh
-        .file_stem()
-        .map_or("object".to_string(), |s| s.to_string_lossy().into_owned());
     let (grasps, grasps_source, plan_message) = match &args.grasps {
         Some(p) => {
             let text = read(p, "grasps file")?;
@@ -434,8 +715,18 @@ pub fn run(args: Args) -> Result<(), AppError> {
         }
         None => {
             let (cfg, _) = config(&args.model, &args.planner, args.metric)?;
-            let result = plan(&mesh, &cfg, &NoProgress).map_err(|e| AppError::BadInput(e.0))?;
-            let msg = stop_message(&result, &cfg);
+            // Over ROS the reach check sees the real robot's other arm.
+            #[cfg(feature = "ros")]
+            let live: Option<&mut dyn baxter_driver::Robot> =
+                ros.as_mut().map(|r| r as &mut dyn baxter_driver::Robot);
+            #[cfg(not(feature = "ros"))]
+            let live: Option<&mut dyn baxter_driver::Robot> = None;
+            let planned = plan_for_pick(&mesh, &cfg, &setup, &X_BO, live, !args.no_reach_check)?;
+            let result = planned.result;
+            let mut msg = stop_message(&result, &cfg);
+            if let Some(note) = &planned.reach_note {
+                msg = format!("{msg}; {note}");
+            }
             if result.grasps.is_empty() {
                 return Err(PickError::NoGrasps {
                     object: args.model.mesh.display().to_string(),
@@ -443,60 +734,47 @@ pub fn run(args: Args) -> Result<(), AppError> {
                 }
                 .into_app());
             }
-            let grasps = from_plan(&result, &mesh, &cfg).map_err(AppError::Failure)?;
-            (grasps, "planned", Some(msg))
+            (planned.grasps, "planned", Some(msg))
         }
     };
     let grasps_ms = t.elapsed().as_secs_f64() * 1e3;
 
     let t = Instant::now();
-    let seed = args.model.seed;
-    let (run, final_X_BO, each) = if args.each_grasp {
-        let mut each = Vec::new();
-        for (k, g) in grasps.iter().enumerate() {
-            let (mut robot, id) =
-                sim_with_object(&name, &mesh, X_BO, table_z, seed).map_err(PickError::into_app)?;
-            let r = pick_on(&mut robot, &setup, &X_BO, std::slice::from_ref(g))
-                .map_err(PickError::into_app)?;
-            let fin = robot.sim.objects()[id].X_BO;
-            let err = (fin.translation.vector - r.target_X_BO.translation.vector).norm();
-            each.push(EachJson {
-                index: k,
-                placed: r.result.is_ok() && err <= args.place_tolerance,
-                position_error_m: r.result.is_ok().then_some(err),
-                rejected: r.log.rejected.first().map(|(_, why)| rejected_json(k, why)),
-                error: r.result.as_ref().err().map(ToString::to_string),
-            });
-        }
-        // The report's main run: the normal pick over all grasps.
-        let (mut robot, id) =
-            sim_with_object(&name, &mesh, X_BO, table_z, seed).map_err(PickError::into_app)?;
-        let r = pick_on(&mut robot, &setup, &X_BO, &grasps).map_err(PickError::into_app)?;
-        let fin = robot.sim.objects()[id].X_BO;
-        (r, fin, Some(each))
-    } else {
-        let (mut robot, id) =
-            sim_with_object(&name, &mesh, X_BO, table_z, seed).map_err(PickError::into_app)?;
-        robot.estop_at_s = args.sim_estop_at;
-        let r = pick_on(&mut robot, &setup, &X_BO, &grasps).map_err(PickError::into_app)?;
-        let fin = robot.sim.objects()[id].X_BO;
-        (r, fin, None)
+    #[cfg(feature = "ros")]
+    let on_ros = match ros.as_mut() {
+        Some(robot) => Some(run_on_ros(robot, &args, &setup, &X_BO, &grasps)?),
+        None => None,
+    };
+    #[cfg(not(feature = "ros"))]
+    let on_ros: Option<Outcome> = None;
+    let Outcome {
+        run,
+        final_X_BO,
+        final_error,
+        each,
+    } = match on_ros {
+        Some(o) => o,
+        None => run_on_sim(&args, &name, &mesh, X_BO, &setup, &grasps)?,
     };
     let execute_ms = t.elapsed().as_secs_f64() * 1e3;
 
-    let placement = PlacementJson::of(&final_X_BO, &run.target_X_BO, args.place_tolerance);
-    let success = run.result.is_ok() && placement.placed_within_tolerance;
-    let error = match &run.result {
-        Err(e) => Some(e.to_string()),
-        Ok(_) if !placement.placed_within_tolerance => Some(format!(
+    let placement = final_X_BO
+        .as_ref()
+        .map(|fin| PlacementJson::of(fin, &run.target_X_BO, args.place_tolerance));
+    let placed = placement.as_ref().is_none_or(|p| p.placed_within_tolerance);
+    let success = run.result.is_ok() && final_error.is_none() && placed;
+    let error = match (&run.result, &final_error, &placement) {
+        (Err(e), _, _) => Some(e.to_string()),
+        (Ok(_), Some(e), _) => Some(format!("after the place: {e}")),
+        (Ok(_), None, Some(p)) if !p.placed_within_tolerance => Some(format!(
             "the object ended {:.1} mm from its target, more than the {:.1} mm tolerance",
-            placement.position_error_m * 1e3,
+            p.position_error_m * 1e3,
             args.place_tolerance * 1e3
         )),
-        Ok(_) => None,
+        _ => None,
     };
     let json = PickJson {
-        backend: "sim",
+        backend: args.backend.name(),
         arm: setup.arm.name(),
         mesh: args.model.mesh.display().to_string(),
         pose_source,
@@ -518,7 +796,7 @@ pub fn run(args: Args) -> Result<(), AppError> {
             target_X_BO: rows4(&run.target_X_BO),
         },
         execution: ExecutionJson::of(&run.log, &grasps),
-        placement: Some(placement),
+        placement,
         each_grasp: each,
         success,
         error: error.clone(),
@@ -543,20 +821,23 @@ pub fn run(args: Args) -> Result<(), AppError> {
             mesh.vertices().iter().map(|p| X_BO * p).collect(),
             "#9e9e9e",
         ));
-        pic.objects.push((
-            "after".into(),
-            mesh.vertices().iter().map(|p| final_X_BO * p).collect(),
-            "#43a047",
-        ));
+        if let Some(fin) = &final_X_BO {
+            pic.objects.push((
+                "after".into(),
+                mesh.vertices().iter().map(|p| fin * p).collect(),
+                "#43a047",
+            ));
+        }
         pic.add_log(&name, model.arm(setup.arm), &run.log);
         std::fs::write(path, pic.render()).map_err(|e| {
             AppError::Failure(format!("cannot write SVG to {}: {e}", path.display()))
         })?;
     }
     args.output.summary(&summary(&json, &run));
-    match run.result {
-        Err(e) => Err(e.into_app()),
-        Ok(_) => match error {
+    match (run.result, final_error) {
+        (Err(e), _) => Err(e.into_app()),
+        (Ok(_), Some(e)) => Err(e.into_app()),
+        (Ok(_), None) => match error {
             Some(m) => Err(AppError::NoFeasible(m)),
             None => Ok(()),
         },
@@ -605,4 +886,87 @@ fn summary(j: &PickJson, run: &PickRun) -> String {
         let _ = writeln!(s, "  rejections: {}", summarize(&run.log.rejected));
     }
     s
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::pick::motion::pointing_down;
+    use baxter_driver::robot::{CameraIntrinsics, ImageEncoding};
+    use baxter_driver::{IkGoal, Image, NEUTRAL, SimObject};
+    use mesh_sampling::{RepairOptions, shapes};
+
+    #[test]
+    fn robot_images_become_vision_input_with_their_intrinsics_and_pose() {
+        let X_BC = Isometry3::translation(0.6, 0.1, 0.3);
+        let img = Image {
+            width: 2,
+            height: 1,
+            encoding: ImageEncoding::Bgra8,
+            data: vec![10, 20, 30, 255, 1, 2, 3, 255],
+            intrinsics: CameraIntrinsics {
+                fx: 400.0,
+                fy: 401.0,
+                cx: 1.0,
+                cy: 0.5,
+            },
+            X_BC,
+            stamp_s: 0.0,
+        };
+        let (rgb, cam) = vision_input(&img).unwrap();
+        assert_eq!(rgb.get_pixel(0, 0).0, [30, 20, 10]);
+        assert_eq!(rgb.get_pixel(1, 0).0, [3, 2, 1]);
+        assert_eq!(cam.intrinsics().fy, 401.0);
+        assert_eq!(*cam.X_WC(), X_BC);
+        let short = Image {
+            data: vec![0; 7],
+            ..img
+        };
+        let e = vision_input(&short).unwrap_err();
+        assert!(
+            e.to_string().contains("2x1 with 7 bytes, expected 8"),
+            "{e}"
+        );
+    }
+
+    #[test]
+    fn the_cube_is_located_in_the_simulated_hand_camera() {
+        let table_z = -0.2;
+        let mut sim = SimBaxter::new(SimConfig::default()).unwrap();
+        let p_BCube = Point3::new(0.62, 0.05, table_z + 0.025);
+        sim.add_object(SimObject::cuboid(
+            "cube",
+            Vector3::repeat(0.05),
+            Isometry3::new(p_BCube.coords, Vector3::z() * 0.3),
+        ))
+        .unwrap();
+        let arm = Arm::Left;
+        let model = sim.model().clone();
+        let look = pointing_down(Vector3::new(0.57, 0.08, table_z + 0.42));
+        let q = model
+            .arm(arm)
+            .ik(&IkGoal::Pose(look), &NEUTRAL, &Default::default())
+            .unwrap()
+            .q;
+        sim.set_joint_positions(arm, q.as_slice()).unwrap();
+        let raw = shapes::cuboid(Vector3::repeat(0.05)).unwrap();
+        let mesh = MeshSurface::from_raw(raw, &RepairOptions::default()).unwrap();
+        let config = LocateConfig {
+            cube_size: 0.05,
+            table_z,
+            color: ColorTarget::Red,
+            ..LocateConfig::default()
+        };
+        let (X_BO, source) = cube_from_camera(&mut sim, arm, &config, &mesh, "left hand").unwrap();
+        assert_eq!(source.kind, "hand_camera");
+        // The cube mesh is centred on O: O lands on the cube's centre.
+        let err = (X_BO.translation.vector - p_BCube.coords).norm();
+        assert!(
+            err < 0.01,
+            "located {:?}, expected {p_BCube}",
+            X_BO.translation
+        );
+        let center = source.cube_center.unwrap();
+        assert!((center[2] - p_BCube.z).abs() < 0.01, "{center:?}");
+    }
 }

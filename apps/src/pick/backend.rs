@@ -1,16 +1,15 @@
-//! Which robot runs the pick, and the simulated scene.
+//! Which robot runs the pick: the simulation (with a fault-injecting wrapper for tests), or
+//! Baxter over ROS1 (`RosBaxter`, feature `ros`), and the simulated scene.
 //!
-//! Everything downstream takes `&mut dyn Robot`, so a ROS backend plugs in by implementing
-//! [`baxter_driver::Robot`]; this build offers the simulation only and says so for `ros`.
+//! Everything downstream takes `&mut dyn Robot`, so both run the same planning, execution and
+//! verification. A build without the `ros` feature refuses `--backend ros` with a typed error.
 
-use baxter_driver::collision::AabbObstacle;
 use baxter_driver::{
-    Arm, BaxterModel, GripperState, Image, JointState, Robot, RobotError, SimBaxter, SimObject,
+    Arm, BaxterModel, GripperState, Image, JointState, Robot, RobotError, SimBaxter,
 };
-use mesh_sampling::{MeshSurface, sample_surface};
-use nalgebra::{Isometry3, Point3};
 
 use super::error::PickError;
+pub use super::scene::{lowest_z_B, object_name, sim_object, table_obstacle};
 
 /// `--backend`.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
@@ -21,14 +20,102 @@ pub enum BackendKind {
     Ros,
 }
 
+impl BackendKind {
+    /// `sim` or `ros`, as the report names it.
+    pub fn name(self) -> &'static str {
+        match self {
+            BackendKind::Sim => "sim",
+            BackendKind::Ros => "ros",
+        }
+    }
+}
+
 /// Checks that this build can run `kind`.
 ///
 /// # Errors
-/// [`PickError::NoRosBackend`] for [`BackendKind::Ros`].
+/// [`PickError::NoRosBackend`] for [`BackendKind::Ros`] in a build without the `ros` feature.
 pub fn require_available(kind: BackendKind) -> Result<(), PickError> {
     match kind {
         BackendKind::Sim => Ok(()),
+        #[cfg(feature = "ros")]
+        BackendKind::Ros => Ok(()),
+        #[cfg(not(feature = "ros"))]
         BackendKind::Ros => Err(PickError::NoRosBackend),
+    }
+}
+
+#[cfg_attr(not(feature = "ros"), allow(dead_code))]
+/// How `--backend ros` connects (`RosBaxter`'s options; `None` keeps the robot's defaults).
+#[derive(Debug, Clone, PartialEq)]
+pub struct RosConnect {
+    /// The master; `None` is `$ROS_MASTER_URI`, else `http://127.0.0.1:11311`.
+    pub master_uri: Option<String>,
+    /// Longest wait for the master and the robot's first states (s).
+    pub startup_timeout_s: f64,
+    /// Joint states older than this refuse a motion (s; the robot's default 0.1).
+    pub max_state_age_s: Option<f64>,
+    /// States or a master silent this long are a lost connection (s; default 1).
+    pub connection_timeout_s: Option<f64>,
+}
+
+/// Connects `RosBaxter` to the robot (or `baxter-sim-node`) and enables it.
+///
+/// # Errors
+/// [`PickError::Robot`] at stage `connect` or `enable` (e.g. no master, no robot states within
+/// the start-up timeout, a stopped robot); nothing was moving.
+#[cfg(feature = "ros")]
+pub fn connect_ros(c: &RosConnect) -> Result<baxter_driver::ros::RosBaxter, PickError> {
+    use baxter_driver::ros::{RosBaxter, RosOptions};
+    let mut o = match &c.master_uri {
+        Some(uri) => RosOptions::new(uri),
+        None => RosOptions::from_env(),
+    };
+    o.startup_timeout_s = c.startup_timeout_s;
+    if let Some(v) = c.max_state_age_s {
+        o.max_state_age_s = v;
+    }
+    if let Some(v) = c.connection_timeout_s {
+        o.connection_timeout_s = v;
+    }
+    let idle = |stage: &str, source: RobotError| PickError::Robot {
+        stage: stage.into(),
+        attempt: 0,
+        source,
+        stop: "nothing was moving".into(),
+    };
+    let master = o.master_uri.clone();
+    let mut robot = RosBaxter::connect(o).map_err(|e| match e {
+        RobotError::InvalidCommand(m) => PickError::BadParameter(format!("ROS connection: {m}")),
+        e => idle(&format!("connect to {master}"), e),
+    })?;
+    robot.enable().map_err(|e| idle("enable", e))?;
+    Ok(robot)
+}
+
+/// The pose of `frame` in `base` from `/tf`, `X_BO`, waiting at most `timeout_s`.
+///
+/// # Errors
+/// [`PickError::TfFrame`] naming the frame when no fresh transform chain to `base` arrives in
+/// time (with the frames that did), [`PickError::Robot`] when the connection is lost.
+#[cfg(feature = "ros")]
+pub fn tf_pose(
+    robot: &mut baxter_driver::ros::RosBaxter,
+    frame: &str,
+    timeout_s: f64,
+) -> Result<nalgebra::Isometry3<f64>, PickError> {
+    match robot.lookup_transform("base", frame, timeout_s) {
+        Ok(X) => Ok(X),
+        Err(RobotError::Timeout { what, waited_s }) => Err(PickError::TfFrame {
+            frame: frame.to_string(),
+            reason: format!("waited {waited_s:.1} s for {what}"),
+        }),
+        Err(RobotError::InvalidCommand(m)) => Err(PickError::BadParameter(m)),
+        Err(e) => Err(PickError::Robot {
+            stage: format!("read /tf frame `{frame}`"),
+            attempt: 0,
+            source: e,
+            stop: "nothing was moving".into(),
+        }),
     }
 }
 
@@ -48,44 +135,6 @@ impl From<ArmArg> for Arm {
             ArmArg::Right => Arm::Right,
         }
     }
-}
-
-/// The table as a collision obstacle: its top at `top_z` (m, base), spanning x 0.35..1.3 m and
-/// y -1..1 m in front of Baxter.
-pub fn table_obstacle(top_z: f64) -> AabbObstacle {
-    AabbObstacle::table(top_z, 0.35, 1.3, -1.0, 1.0)
-}
-
-/// A simulated rigid object for `mesh` at `X_BO`: `samples` area-uniform surface points plus
-/// the mesh's vertices, each a sphere of about half the mean sample spacing.
-pub fn sim_object(
-    name: &str,
-    mesh: &MeshSurface,
-    X_BO: Isometry3<f64>,
-    samples: usize,
-    seed: u64,
-) -> SimObject {
-    let mut points_O: Vec<Point3<f64>> = sample_surface(mesh, samples, seed)
-        .into_iter()
-        .map(|s| s.p_OS)
-        .collect();
-    points_O.extend(mesh.vertices().iter().copied());
-    let area = mesh.report().surface_area.max(0.0);
-    let radius = 0.5 * (area / points_O.len().max(1) as f64).sqrt();
-    SimObject {
-        name: name.to_string(),
-        X_BO,
-        shape: baxter_driver::ObjectShape::Points { points_O, radius },
-        color: [90, 90, 200],
-    }
-}
-
-/// The lowest point of `mesh` at `X_BO`, in base z (m): where the table top is.
-pub fn lowest_z_B(mesh: &MeshSurface, X_BO: &Isometry3<f64>) -> f64 {
-    mesh.vertices()
-        .iter()
-        .map(|p| (X_BO * p).z)
-        .fold(f64::INFINITY, f64::min)
 }
 
 /// A [`SimBaxter`] that can be told to press its e-stop at a virtual time, to test the safe
@@ -181,6 +230,7 @@ mod tests {
     use baxter_driver::SimConfig;
 
     #[test]
+    #[cfg(not(feature = "ros"))]
     fn ros_is_refused_sim_is_available() {
         assert!(require_available(BackendKind::Sim).is_ok());
         assert_eq!(
@@ -188,6 +238,35 @@ mod tests {
             PickError::NoRosBackend
         );
         assert_eq!(Arm::from(ArmArg::Right), Arm::Right);
+    }
+
+    #[test]
+    #[cfg(feature = "ros")]
+    fn both_backends_are_available_with_ros() {
+        assert!(require_available(BackendKind::Sim).is_ok());
+        assert!(require_available(BackendKind::Ros).is_ok());
+        assert_eq!(
+            (BackendKind::Sim.name(), BackendKind::Ros.name()),
+            ("sim", "ros")
+        );
+    }
+
+    #[test]
+    #[cfg(feature = "ros")]
+    fn no_master_is_a_typed_connect_error() {
+        let c = RosConnect {
+            master_uri: Some("http://127.0.0.1:9".into()),
+            startup_timeout_s: 0.5,
+            max_state_age_s: None,
+            connection_timeout_s: None,
+        };
+        let e = connect_ros(&c).unwrap_err();
+        assert!(
+            matches!(&e, PickError::Robot { stage, source: RobotError::LostConnection { .. }, .. }
+                if stage == "connect to http://127.0.0.1:9"),
+            "{e:?}"
+        );
+        assert_eq!(e.into_app().exit_code(), 1);
     }
 
     #[test]

@@ -10,6 +10,7 @@ use crate::error::AppError;
 #[non_exhaustive]
 pub enum PickError {
     /// `--backend ros` in a build without the ROS backend.
+    #[cfg_attr(feature = "ros", allow(dead_code))]
     #[error(
         "this build has no ROS backend; rebuild with --features ros (or use --backend sim, the default)"
     )]
@@ -45,6 +46,15 @@ pub enum PickError {
         /// The image (file name or `hand camera`).
         image: String,
         /// cube-vision's explanation.
+        reason: String,
+    },
+    /// The object's frame did not arrive on `/tf` (ROS backend).
+    #[cfg_attr(not(feature = "ros"), allow(dead_code))]
+    #[error("object frame `{frame}` not available on /tf: {reason}")]
+    TfFrame {
+        /// The frame (`--tf-frame`).
+        frame: String,
+        /// What was awaited and which frames did arrive.
         reason: String,
     },
     /// Planning found no grasp on the object.
@@ -103,6 +113,7 @@ impl PickError {
             | PickError::BadGrasps { .. }
             | PickError::BadParameter(_) => AppError::BadInput(msg),
             PickError::CubeNotFound { .. }
+            | PickError::TfFrame { .. }
             | PickError::NoGrasps { .. }
             | PickError::NoExecutableGrasp { .. }
             | PickError::AttemptsExhausted { .. } => AppError::NoFeasible(msg),
@@ -267,6 +278,19 @@ mod tests {
         let e = PickError::NoRosBackend.into_app();
         assert_eq!(e.exit_code(), 2);
         assert!(e.to_string().contains("rebuild with --features ros"));
+    }
+
+    #[test]
+    fn a_missing_tf_frame_is_no_feasible_input_and_names_the_frame() {
+        let e = PickError::TfFrame {
+            frame: "pawn".into(),
+            reason: "waited 5.0 s".into(),
+        };
+        assert!(
+            e.to_string()
+                .starts_with("object frame `pawn` not available on /tf")
+        );
+        assert_eq!(e.into_app().exit_code(), 3);
     }
 
     #[test]

@@ -11,7 +11,9 @@
 //! - [`execute`]: runs the plan on a robot, checks the gripper after closing (gripping, not
 //!   missed, at a width consistent with the grasp), backs off and tries the next grasp, and
 //!   stops the arm on any driver error.
-//! - [`backend`]: `--backend sim|ros`, the simulated scene and a fault-injecting simulation.
+//! - [`backend`]: `--backend sim|ros` (the simulation, a fault-injecting simulation, or
+//!   `RosBaxter` with feature `ros`: connection and `/tf` look-ups).
+//! - [`scene`]: an object mesh as a simulated object, its table; shared with `baxter-sim-node`.
 //! - [`report`], [`svg`]: the JSON report and the picture of the arm's path.
 //!
 //! Frames: B is `base`, O the object, G the grasp/gripper frame (origin between the finger
@@ -26,5 +28,6 @@ pub mod motion;
 pub mod pose;
 pub mod report;
 pub mod run;
+pub mod scene;
 pub mod sequence;
 pub mod svg;

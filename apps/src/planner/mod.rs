@@ -15,7 +15,7 @@ use std::time::Instant;
 
 use friction_cone::{ContactModel, WrenchSpace};
 use gripper_collision::{
-    Checks, GripperParams, ObjectGeometry, ParallelGripper, TablePlane, first_feasible,
+    Checks, GripperParams, ObjectGeometry, ParallelGripper, TablePlane, check_roll, first_feasible,
 };
 use mesh_sampling::{
     AntipodalSampling, CandidateFilter, CandidateGrasp, Candidates, MeshSurface, PairSampling,
@@ -249,6 +249,13 @@ pub struct PlanCounts {
     pub collision_checked: usize,
     /// Grasps with no feasible roll.
     pub collision_rejected: usize,
+    /// Collision-free grasps given to the robot's reach check ([`plan_with`] with a
+    /// [`Reach`]; 0 without).
+    pub reach_checked: usize,
+    /// Reach-checked grasps with collision-free rolls none of which the robot can execute.
+    pub reach_rejected: usize,
+    /// Grasps left unchecked (and so not returned) once the reach check's budget was used up.
+    pub reach_unchecked: usize,
     /// Rounds run.
     pub rounds: usize,
 }
@@ -258,9 +265,9 @@ pub struct PlanCounts {
 pub struct PlanTiming {
     /// Point samples and candidate pairs.
     pub sample: f64,
-    /// Metric scoring.
+    /// Metric scoring (the first round's also builds the collision geometry on one thread).
     pub score: f64,
-    /// Collision checks (including building the object's BVH).
+    /// Collision checks.
     pub collision: f64,
     /// The whole planning run.
     pub planning: f64,
@@ -429,7 +436,7 @@ fn top_feasible(pool: &[Scored], n: usize, higher: bool) -> usize {
 /// usual thread counts; fixed so that counts are deterministic).
 const CHECK_BATCH: usize = 8;
 
-/// Runs the planner on `mesh`.
+/// Runs the planner on `mesh` (the course's behaviour: feasible means collision-free).
 ///
 /// # Errors
 /// [`PlanError`] for parameters the crates refuse (bad mu, too few vertices, ...).
@@ -438,8 +445,152 @@ pub fn plan(
     cfg: &PlanConfig,
     progress: &dyn Progress,
 ) -> Result<PlanResult, PlanError> {
+    plan_with(mesh, cfg, progress, None)
+}
+
+/// A robot's test of grasp frames, for planning grasps that a particular robot can execute
+/// (`pick` implements it with its arm's motion planner: see `pick::grasps::ReachCheck`).
+pub trait RollFilter: Sync {
+    /// The roll indices `i` worth trying, best first, given the grasp frame `X_OG` of every
+    /// roll theta_i = 2 pi i / n (index = position in `frames_O`). Rolls left out are never
+    /// the returned roll (for example approaches pointing back at the robot).
+    fn order(&self, frames_O: &[Isometry3<f64>]) -> Vec<usize>;
+    /// Whether the robot can execute the (collision-free) grasp frame `X_OG`.
+    fn accept(&self, X_OG: &Isometry3<f64>) -> bool;
+}
+
+/// The robot-aware feasibility stage of [`plan_with`]: a grasp is feasible when one of its
+/// collision-free rolls passes `filter`. Rolls are tried in the filter's order, skipping rolls
+/// within `min_separation_rad` of one already tried (neighbours fail alike), at most
+/// `max_rolls` per grasp; at most `max_grasps` collision-free grasps of a run are given to the
+/// filter (best first, a deterministic budget), later ones are left unchecked and not returned.
+#[derive(Clone, Copy)]
+pub struct Reach<'f> {
+    /// The robot's test.
+    pub filter: &'f dyn RollFilter,
+    /// Rolls given to [`RollFilter::accept`] per grasp (default 4).
+    pub max_rolls: usize,
+    /// Smallest roll difference between two tried rolls (rad, default pi/12).
+    pub min_separation_rad: f64,
+    /// Collision-free grasps reach-checked per run at most (default 48).
+    pub max_grasps: usize,
+}
+
+impl<'f> Reach<'f> {
+    /// The defaults for `filter`: 4 rolls per grasp 15 degrees apart, 48 grasps per run.
+    pub fn new(filter: &'f dyn RollFilter) -> Self {
+        Self {
+            filter,
+            max_rolls: 4,
+            min_separation_rad: std::f64::consts::PI / 12.0,
+            max_grasps: 48,
+        }
+    }
+}
+
+impl std::fmt::Debug for Reach<'_> {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("Reach")
+            .field("max_rolls", &self.max_rolls)
+            .field("min_separation_rad", &self.min_separation_rad)
+            .field("max_grasps", &self.max_grasps)
+            .finish_non_exhaustive()
+    }
+}
+
+/// A feasible roll: index, angle (rad), `X_OG`.
+type Roll = (usize, f64, Isometry3<f64>);
+
+/// The outcome of one grasp's feasibility stage.
+enum Checked {
+    /// Feasible at this roll: index, angle (rad), `X_OG`.
+    Feasible(Roll),
+    /// No collision-free roll.
+    Collides,
+    /// Collision-free rolls, but the robot cannot execute any tried.
+    Unreachable,
+    /// Not checked: the reach check's budget was used up.
+    Unchecked,
+}
+
+/// The collision half of the reach-aware check of one candidate (see [`Reach`]): the
+/// collision-free rolls worth trying, in the filter's order, at most `max_rolls`, each at
+/// least `min_separation_rad` from the ones before (neighbouring rolls reach alike). `Err`
+/// when there are none: `Collides`, or `Unreachable` when the only collision-free rolls are
+/// ones the filter leaves out.
+fn reach_candidates(
+    candidate: &CandidateGrasp,
+    gripper: &ParallelGripper,
+    checks: &Checks<'_>,
+    n: usize,
+    reach: &Reach<'_>,
+) -> Result<Vec<Roll>, Checked> {
+    let Ok(grasp) =
+        gripper_collision::Grasp::new(candidate.contacts[0].p_OS, candidate.contacts[1].p_OS)
+    else {
+        return Err(Checked::Collides);
+    };
+    if !gripper.accepts_width(grasp.width()) {
+        return Err(Checked::Collides);
+    }
+    let up = checks.up_O();
+    let step = std::f64::consts::TAU / n as f64;
+    let frames: Vec<Isometry3<f64>> = (0..n)
+        .map(|i| grasp.frame_O(step * i as f64, &up))
+        .collect();
+    let mut chosen: Vec<Roll> = Vec::new();
+    for i in reach.filter.order(&frames) {
+        if i >= n
+            || chosen.iter().any(|&(j, _, _)| {
+                let d = i.abs_diff(j);
+                (d.min(n - d) as f64) * step < reach.min_separation_rad
+            })
+        {
+            continue;
+        }
+        let theta = step * i as f64;
+        if check_roll(&grasp, gripper, checks, theta).is_feasible() {
+            chosen.push((i, theta, frames[i]));
+            if chosen.len() >= reach.max_rolls {
+                break;
+            }
+        }
+    }
+    if !chosen.is_empty() {
+        Ok(chosen)
+    } else if first_feasible(&grasp, gripper, checks).is_some() {
+        Err(Checked::Unreachable)
+    } else {
+        Err(Checked::Collides)
+    }
+}
+
+/// Runs the planner on `mesh`; with `reach`, a grasp is feasible only when the robot can
+/// execute one of its collision-free rolls (the returned `X_OG` is that roll), so the top
+/// grasps are the robot's reachable ones. `plan_with(.., None)` is [`plan`].
+///
+/// # Errors
+/// [`PlanError`] for parameters the crates refuse (bad mu, too few vertices, ...), or a
+/// reach option out of range.
+pub fn plan_with(
+    mesh: &MeshSurface,
+    cfg: &PlanConfig,
+    progress: &dyn Progress,
+    reach: Option<&Reach<'_>>,
+) -> Result<PlanResult, PlanError> {
     let t_all = Instant::now();
     validate(cfg)?;
+    if let Some(r) = reach
+        && (r.max_rolls == 0
+            || r.max_grasps == 0
+            || !r.min_separation_rad.is_finite()
+            || r.min_separation_rad < 0.0)
+    {
+        return Err(PlanError(format!(
+            "reach check: max_rolls and max_grasps must be >= 1 and the roll separation >= 0 rad, got {r:?}"
+        )));
+    }
+    let mut reach_used = 0usize;
     let model = contact_model(cfg.mu, cfg.facets, cfg.gamma)?;
     let space = wrench_space(mesh, cfg.rho)?;
     let scorer = Scorer::new(cfg.metric, model, space, cfg.mass, sub_seed(cfg.seed, 2))
@@ -455,6 +606,10 @@ pub fn plan(
     timing.sample += ms(t);
 
     let table_z = mesh.lowest_z();
+    // The collision geometry (parry's BVH over the mesh, a few ms on the pawn) is built on one
+    // thread while the first round is scored on the others; its error, if any, is reported
+    // when the first check needs it, as before.
+    let mut geometry: Option<Result<ObjectGeometry, String>> = None;
     let mut object: Option<ObjectGeometry> = None;
     let mut pool: Vec<Scored> = Vec::new();
     let mut seen: HashSet<[u64; 6]> = HashSet::new();
@@ -494,14 +649,29 @@ pub fn plan(
         // Score them.
         let t = Instant::now();
         progress.stage("scoring", fresh.len() as u64);
-        let scores: Vec<Result<f64, String>> = fresh
-            .par_iter()
-            .map(|c| {
-                let s = scorer.score(c, mesh);
-                progress.inc(1);
-                s
-            })
-            .collect();
+        let score_all = || -> Vec<Result<f64, String>> {
+            fresh
+                .par_iter()
+                .map(|c| {
+                    let s = scorer.score(c, mesh);
+                    progress.inc(1);
+                    s
+                })
+                .collect()
+        };
+        let scores = if object.is_none() && geometry.is_none() && !fresh.is_empty() {
+            let (built, scores) = rayon::join(
+                || {
+                    ObjectGeometry::from_triangles(mesh.vertices(), mesh.triangles())
+                        .map_err(|e| e.to_string())
+                },
+                score_all,
+            );
+            geometry = Some(built);
+            scores
+        } else {
+            score_all()
+        };
         for (c, s) in fresh.into_iter().zip(scores) {
             counts.scored += 1;
             match s {
@@ -547,30 +717,90 @@ pub fn plan(
                 break;
             }
             if object.is_none() {
-                object = Some(
+                let built = geometry.take().unwrap_or_else(|| {
                     ObjectGeometry::from_triangles(mesh.vertices(), mesh.triangles())
-                        .map_err(|e| PlanError(format!("collision geometry: {e}")))?,
-                );
+                        .map_err(|e| e.to_string())
+                });
+                object = Some(built.map_err(|e| PlanError(format!("collision geometry: {e}")))?);
             }
             let object = object
                 .as_ref()
                 .ok_or_else(|| PlanError("no geometry".into()))?;
             let checks = checks(object, cfg, table_z)?;
             progress.stage("collision", unchecked.len() as u64);
-            let results: Vec<Option<(usize, f64, Isometry3<f64>)>> = unchecked
-                .par_iter()
-                .map(|&i| {
-                    let r = check(&pool[i].candidate, &cfg.gripper, &checks, cfg.orientations);
-                    progress.inc(1);
-                    r
-                })
-                .collect();
+            let n = cfg.orientations;
+            let results: Vec<Checked> = match reach {
+                None => unchecked
+                    .par_iter()
+                    .map(|&i| {
+                        let r = match check(&pool[i].candidate, &cfg.gripper, &checks, n) {
+                            Some(f) => Checked::Feasible(f),
+                            None => Checked::Collides,
+                        };
+                        progress.inc(1);
+                        r
+                    })
+                    .collect(),
+                Some(r) => {
+                    // Collision checks first; the reach budget is then handed out in ranking
+                    // order to the grasps with collision-free rolls, so which grasps are
+                    // reach-checked does not depend on the thread count.
+                    let free: Vec<Result<Vec<Roll>, Checked>> = unchecked
+                        .par_iter()
+                        .map(|&i| {
+                            let f =
+                                reach_candidates(&pool[i].candidate, &cfg.gripper, &checks, n, r);
+                            progress.inc(1);
+                            f
+                        })
+                        .collect();
+                    let mut allowed = Vec::with_capacity(free.len());
+                    for f in &free {
+                        let ok = f.is_ok() && reach_used < r.max_grasps;
+                        if f.is_ok() {
+                            if reach_used == r.max_grasps {
+                                warnings.push(format!(
+                                    "the reach check's budget of {} grasps was used up; later candidates were not checked",
+                                    r.max_grasps
+                                ));
+                            }
+                            reach_used += 1;
+                        }
+                        if ok {
+                            counts.reach_checked += 1;
+                        }
+                        allowed.push(ok);
+                    }
+                    free.into_par_iter()
+                        .zip(allowed)
+                        .map(|(f, ok)| match f {
+                            Err(c) => c,
+                            Ok(_) if !ok => Checked::Unchecked,
+                            Ok(rolls) => rolls
+                                .into_iter()
+                                .find(|(_, _, X_OG)| r.filter.accept(X_OG))
+                                .map_or(Checked::Unreachable, Checked::Feasible),
+                        })
+                        .collect()
+                }
+            };
             for (&i, r) in unchecked.iter().zip(results) {
                 counts.collision_checked += 1;
-                if r.is_none() {
-                    counts.collision_rejected += 1;
-                }
-                pool[i].feasible = Some(r);
+                pool[i].feasible = Some(match r {
+                    Checked::Feasible(f) => Some(f),
+                    Checked::Collides => {
+                        counts.collision_rejected += 1;
+                        None
+                    }
+                    Checked::Unreachable => {
+                        counts.reach_rejected += 1;
+                        None
+                    }
+                    Checked::Unchecked => {
+                        counts.reach_unchecked += 1;
+                        None
+                    }
+                });
             }
             if cfg.check_depth == CheckDepth::Top {
                 feasible = top_feasible(&pool, cfg.top, higher);
@@ -580,6 +810,10 @@ pub fn plan(
         timing.collision += ms(t);
         if feasible >= cfg.top {
             stop = PlanStop::FoundTop;
+            break;
+        }
+        // Further rounds could only add unchecked (unreachable) candidates.
+        if reach.is_some_and(|r| reach_used >= r.max_grasps) {
             break;
         }
         if exhausted {
@@ -760,4 +994,114 @@ pub fn check(
     let (theta, X_OG) = first_feasible(&grasp, gripper, checks)?;
     let i = (theta * n as f64 / std::f64::consts::TAU).round() as usize;
     Some((i, theta, X_OG))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use mesh_sampling::{RepairOptions, shapes};
+    use nalgebra::Vector3;
+
+    fn cylinder() -> MeshSurface {
+        let raw = shapes::cylinder(0.016, 0.09, 48).unwrap();
+        MeshSurface::from_raw(raw, &RepairOptions::default()).unwrap()
+    }
+
+    fn cfg() -> PlanConfig {
+        PlanConfig {
+            points: PointSource::Surface,
+            ..PlanConfig::course(MetricKind::RobustForceClosure)
+        }
+    }
+
+    fn approach_O(X_OG: &Isometry3<f64>) -> Vector3<f64> {
+        X_OG.rotation * Vector3::z()
+    }
+
+    /// Accepts grasp frames approaching within ~26 degrees of straight down (O's -z); offers
+    /// only the rolls approaching from above, steepest first.
+    struct FromAbove;
+
+    impl RollFilter for FromAbove {
+        fn order(&self, frames_O: &[Isometry3<f64>]) -> Vec<usize> {
+            let mut v: Vec<usize> = (0..frames_O.len())
+                .filter(|&i| approach_O(&frames_O[i]).z < -0.5)
+                .collect();
+            v.sort_by(|&a, &b| {
+                approach_O(&frames_O[a])
+                    .z
+                    .total_cmp(&approach_O(&frames_O[b]).z)
+            });
+            v
+        }
+        fn accept(&self, X_OG: &Isometry3<f64>) -> bool {
+            approach_O(X_OG).z < -0.9
+        }
+    }
+
+    struct Nothing;
+
+    impl RollFilter for Nothing {
+        fn order(&self, frames_O: &[Isometry3<f64>]) -> Vec<usize> {
+            (0..frames_O.len()).collect()
+        }
+        fn accept(&self, _: &Isometry3<f64>) -> bool {
+            false
+        }
+    }
+
+    #[test]
+    fn without_a_filter_plan_with_is_the_course_plan() {
+        let mesh = cylinder();
+        let a = plan(&mesh, &cfg(), &NoProgress).unwrap();
+        let b = plan_with(&mesh, &cfg(), &NoProgress, None).unwrap();
+        assert_eq!(a.grasps.len(), 5);
+        let frames = |r: &PlanResult| r.grasps.iter().map(|g| g.X_OG).collect::<Vec<_>>();
+        assert_eq!(frames(&a), frames(&b));
+        assert_eq!(b.counts.reach_checked, 0);
+        assert_eq!(b.counts.reach_rejected + b.counts.reach_unchecked, 0);
+    }
+
+    #[test]
+    fn a_reach_filter_decides_feasibility_and_the_roll() {
+        let mesh = cylinder();
+        let course = plan(&mesh, &cfg(), &NoProgress).unwrap();
+        // The course's first feasible rolls are not all from above.
+        assert!(course.grasps.iter().any(|g| approach_O(&g.X_OG).z > -0.9));
+        let filter = FromAbove;
+        let r = plan_with(&mesh, &cfg(), &NoProgress, Some(&Reach::new(&filter))).unwrap();
+        assert_eq!(r.grasps.len(), 5);
+        for g in &r.grasps {
+            assert!(approach_O(&g.X_OG).z < -0.9, "{}", g.X_OG);
+            let n = cfg().orientations as f64;
+            assert!((g.theta - std::f64::consts::TAU * g.roll_index as f64 / n).abs() < 1e-12);
+        }
+        assert!(r.counts.reach_checked >= 5);
+        // Same seed, same grasps.
+        let again = plan_with(&mesh, &cfg(), &NoProgress, Some(&Reach::new(&filter))).unwrap();
+        let frames = |r: &PlanResult| r.grasps.iter().map(|g| g.X_OG).collect::<Vec<_>>();
+        assert_eq!(frames(&r), frames(&again));
+    }
+
+    #[test]
+    fn the_reach_budget_is_a_hard_limit_and_bad_options_are_refused() {
+        let mesh = cylinder();
+        let filter = Nothing;
+        let reach = Reach {
+            max_grasps: 3,
+            ..Reach::new(&filter)
+        };
+        let r = plan_with(&mesh, &cfg(), &NoProgress, Some(&reach)).unwrap();
+        assert!(r.grasps.is_empty());
+        assert_eq!(r.counts.reach_checked, 3);
+        assert_eq!(r.counts.reach_rejected, 3);
+        assert!(r.counts.reach_unchecked > 0);
+        assert!(r.warnings.iter().any(|w| w.contains("budget of 3 grasps")));
+        let bad = Reach {
+            max_rolls: 0,
+            ..Reach::new(&filter)
+        };
+        let e = plan_with(&mesh, &cfg(), &NoProgress, Some(&bad)).unwrap_err();
+        assert!(e.0.contains("max_rolls and max_grasps must be >= 1"), "{e}");
+    }
 }

@@ -1,0 +1,222 @@
+//! `baxter-grasp pick --backend ros --cube-from-camera` against `baxter-sim-node` over a real
+//! ROS master: one image from the left hand camera topic, the camera's pose from FK of the
+//! joint states and the hand-camera mount, the cube located in `base`.
+//!
+//! Runs only when `ROS_MASTER_URI` names a reachable master (`.ci/ros.sh` starts one);
+//! otherwise it prints a note and passes, unless `BAXTER_ROS_REQUIRED=1`.
+
+#![allow(non_snake_case)]
+
+use std::f64::consts::{FRAC_PI_2, PI};
+use std::path::Path;
+use std::process::{Child, Command, Stdio};
+use std::time::{Duration, Instant};
+
+use baxter_driver::ros::{RosBaxter, RosOptions};
+use baxter_driver::{Arm, IkGoal, NEUTRAL, Robot};
+use mesh_sampling::shapes;
+use nalgebra::{Isometry3, Translation3, UnitQuaternion, Vector3};
+use serde_json::Value;
+
+mod common;
+use common::{BIN, tmp, write_obj};
+
+const TABLE_Z: f64 = -0.2;
+
+fn required() -> bool {
+    std::env::var("BAXTER_ROS_REQUIRED").is_ok_and(|v| v == "1")
+}
+
+/// The master URI when one answers.
+fn master() -> Option<String> {
+    let skip = |why: String| {
+        assert!(!required(), "BAXTER_ROS_REQUIRED=1 but {why}");
+        eprintln!("note: skipping ROS test: {why}");
+        None
+    };
+    let Ok(uri) = std::env::var("ROS_MASTER_URI") else {
+        return skip("ROS_MASTER_URI is not set".into());
+    };
+    let hostport = uri
+        .trim_start_matches("http://")
+        .trim_end_matches('/')
+        .to_string();
+    let reachable = std::net::ToSocketAddrs::to_socket_addrs(&hostport)
+        .ok()
+        .and_then(|mut a| a.next())
+        .is_some_and(|a| std::net::TcpStream::connect_timeout(&a, Duration::from_secs(1)).is_ok());
+    if !reachable {
+        return skip(format!("no ROS master answers at {uri}"));
+    }
+    Some(uri)
+}
+
+/// A child process killed when dropped.
+struct Node(Child);
+
+impl Drop for Node {
+    fn drop(&mut self) {
+        let _ = self.0.kill();
+        let _ = self.0.wait();
+    }
+}
+
+fn unique(name: &str) -> String {
+    format!("{name}_{}", std::process::id())
+}
+
+fn s(p: &Path) -> &str {
+    p.to_str().unwrap()
+}
+
+fn pose_json(X: &Isometry3<f64>) -> String {
+    let (t, q) = (X.translation.vector, X.rotation);
+    serde_json::json!({
+        "position": [t.x, t.y, t.z],
+        "quaternion_xyzw": [q.i, q.j, q.k, q.w],
+    })
+    .to_string()
+}
+
+/// Connects (the stand-in needs a moment to register), with the timeouts of a busy machine.
+fn connect(uri: &str) -> RosBaxter {
+    let mut o = RosOptions::new(uri);
+    o.node_name = unique("/baxter_test_camera");
+    o.startup_timeout_s = 15.0;
+    o.max_state_age_s = 0.5;
+    o.connection_timeout_s = 2.0;
+    let t0 = Instant::now();
+    loop {
+        match RosBaxter::connect(o.clone()) {
+            Ok(r) => return r,
+            Err(e) if t0.elapsed() < Duration::from_secs(30) => {
+                eprintln!("waiting for the stand-in: {e}");
+            }
+            Err(e) => panic!("could not connect to the stand-in: {e}"),
+        }
+    }
+}
+
+#[test]
+fn ros_cube_from_the_hand_camera_topic_is_located_in_base() {
+    let Some(uri) = master() else {
+        return;
+    };
+    let t0 = Instant::now();
+    let size = 0.05;
+    let obj = write_obj(
+        &shapes::cuboid(Vector3::repeat(size)).unwrap(),
+        "ros_cube.obj",
+    );
+    let yaw = 0.3;
+    let X_BCube = Isometry3::new(
+        Vector3::new(0.62, 0.05, TABLE_Z + size / 2.0),
+        Vector3::z() * yaw,
+    );
+    let pose = tmp("ros_cube_pose.json");
+    std::fs::write(&pose, pose_json(&X_BCube)).unwrap();
+    let _sim = Node(
+        Command::new(env!("CARGO_BIN_EXE_baxter-sim-node"))
+            .args([
+                "--master-uri",
+                &uri,
+                "--name",
+                &unique("/baxter_sim_camera"),
+                "--object-mesh",
+                s(&obj),
+                "--object-pose",
+                s(&pose),
+                "--object-box",
+                "--camera-rate",
+                "2",
+            ])
+            .stdout(Stdio::null())
+            .spawn()
+            .expect("baxter-sim-node starts"),
+    );
+
+    // Put the left hand camera over the cube, pointing down, then let go of the robot.
+    {
+        let mut robot = connect(&uri);
+        robot.enable().unwrap();
+        let look = Isometry3::from_parts(
+            Translation3::new(0.57, 0.08, TABLE_Z + 0.42),
+            UnitQuaternion::from_axis_angle(&Vector3::y_axis(), PI),
+        );
+        let q = robot
+            .model()
+            .arm(Arm::Left)
+            .ik(&IkGoal::Pose(look), &NEUTRAL, &Default::default())
+            .unwrap()
+            .q;
+        robot
+            .move_to_joint_positions(Arm::Left, q.as_slice(), 2e-3, 15.0)
+            .unwrap();
+    }
+
+    // A place pose out of reach: the pick locates the cube, plans, and moves nothing.
+    let far = tmp("ros_cube_far.json");
+    std::fs::write(&far, pose_json(&Isometry3::translation(2.0, 0.0, 0.0))).unwrap();
+    let out = tmp("ros_cube.json");
+    let r = Command::new(BIN)
+        .args([
+            "pick",
+            "--mesh",
+            s(&obj),
+            "--backend",
+            "ros",
+            "--master-uri",
+            &uri,
+            "--cube-from-camera",
+            "--cube-size",
+            "0.05",
+            "--cube-color",
+            "red",
+            "--table-z",
+            "-0.2",
+            "--place-pose",
+            s(&far),
+            "--points",
+            "surface",
+            "--ros-startup-timeout",
+            "30",
+            "--ros-max-state-age",
+            "0.5",
+            "--ros-connection-timeout",
+            "2",
+            "--quiet",
+            "--json",
+            s(&out),
+        ])
+        .output()
+        .expect("run baxter-grasp");
+    let stderr = String::from_utf8_lossy(&r.stderr);
+    assert_eq!(r.status.code(), Some(3), "{stderr}");
+    assert!(stderr.contains("so the arm did not move"), "{stderr}");
+    let j: Value = serde_json::from_str(&std::fs::read_to_string(&out).unwrap()).unwrap();
+    eprintln!(
+        "camera test took {:.1} s; located {}",
+        t0.elapsed().as_secs_f64(),
+        j["pose_source"]
+    );
+    assert_eq!(j["backend"], "ros");
+    assert_eq!(j["pose_source"]["kind"], "hand_camera");
+    assert_eq!(j["pose_source"]["path"], "/cameras/left_hand_camera/image");
+    let c = &j["pose_source"]["cube_center"];
+    let centre = Vector3::new(
+        c[0].as_f64().unwrap(),
+        c[1].as_f64().unwrap(),
+        c[2].as_f64().unwrap(),
+    );
+    let err = (centre - X_BCube.translation.vector).norm();
+    assert!(
+        err < 0.01,
+        "cube located {err} m from where it is: {centre}"
+    );
+    // A cube's yaw is defined up to quarter turns.
+    let got = j["pose_source"]["cube_yaw_rad"].as_f64().unwrap();
+    let d = (got - yaw).rem_euclid(FRAC_PI_2);
+    assert!(d.min(FRAC_PI_2 - d) < 0.05, "yaw {got} rad, expected {yaw}");
+    assert!(j["waypoints"].as_array().unwrap().is_empty());
+    assert!(j["gripper_events"].as_array().unwrap().is_empty());
+}
