@@ -13,13 +13,9 @@ use nalgebra::{Isometry3, Point3, Vector3};
 use serde_json::Value;
 
 mod common;
-use common::{FIXTURES, run, tmp, write_obj};
+use common::{FIXTURES, run, s, tmp, write_obj};
 
 const TABLE_Z: f64 = -0.2;
-
-fn s(p: &Path) -> &str {
-    p.to_str().unwrap()
-}
 
 /// A pose file putting the mesh's bounding-box centre at (x, y) on the table, turned by `yaw`.
 fn pose_file(

@@ -5,8 +5,8 @@
 //! makes a missing master (or rospy) a failure.
 
 use std::io::{BufRead, BufReader};
-use std::process::{Child, Command, Stdio};
-use std::sync::{Arc, Mutex, MutexGuard};
+use std::process::{Command, Stdio};
+use std::sync::{Arc, Mutex};
 use std::time::{Duration, Instant};
 
 use baxter_driver::ros::msgs::baxter_core_msgs::JointCommand;
@@ -15,54 +15,10 @@ use baxter_driver::trajectory::{JointTrajectory, TimingOptions, time_parametrize
 use baxter_driver::{Arm, NEUTRAL, Robot, RobotError};
 use nalgebra::DVector;
 
+mod common;
+use common::ros::{Node, master, required, unique};
+
 const HALF_DEGREE: f64 = 0.5 * std::f64::consts::PI / 180.0;
-
-/// Baxter's topics are global: one scenario at a time per master.
-static SERIAL: Mutex<()> = Mutex::new(());
-
-fn required() -> bool {
-    std::env::var("BAXTER_ROS_REQUIRED").is_ok_and(|v| v == "1")
-}
-
-fn skip(why: &str) -> Option<(String, MutexGuard<'static, ()>)> {
-    assert!(!required(), "BAXTER_ROS_REQUIRED=1 but {why}");
-    eprintln!("note: skipping ROS test: {why}");
-    None
-}
-
-/// The master URI when one answers, holding the serialising lock.
-fn master() -> Option<(String, MutexGuard<'static, ()>)> {
-    let Ok(uri) = std::env::var("ROS_MASTER_URI") else {
-        return skip("ROS_MASTER_URI is not set");
-    };
-    let hostport = uri
-        .trim_start_matches("http://")
-        .trim_end_matches('/')
-        .to_string();
-    let reachable = std::net::ToSocketAddrs::to_socket_addrs(&hostport)
-        .ok()
-        .and_then(|mut a| a.next())
-        .is_some_and(|a| std::net::TcpStream::connect_timeout(&a, Duration::from_secs(1)).is_ok());
-    if !reachable {
-        return skip(&format!("no ROS master answers at {uri}"));
-    }
-    Some((uri, SERIAL.lock().unwrap_or_else(|p| p.into_inner())))
-}
-
-struct Node(Child);
-
-impl Drop for Node {
-    fn drop(&mut self) {
-        let _ = self.0.kill();
-        let _ = self.0.wait();
-    }
-}
-
-/// A node name of this process: a killed node's registrations outlive it in the master,
-/// and a later node of the same name would be told to shut down in its place.
-fn unique(name: &str) -> String {
-    format!("{name}_{}", std::process::id())
-}
 
 fn spawn_sim(uri: &str, name: &str) -> Node {
     Node(

@@ -8,8 +8,7 @@
 #![allow(non_snake_case)]
 
 use std::f64::consts::{FRAC_PI_2, PI};
-use std::path::Path;
-use std::process::{Child, Command, Stdio};
+use std::process::{Command, Stdio};
 use std::time::{Duration, Instant};
 
 use baxter_driver::ros::{RosBaxter, RosOptions};
@@ -19,64 +18,10 @@ use nalgebra::{Isometry3, Translation3, UnitQuaternion, Vector3};
 use serde_json::Value;
 
 mod common;
-use common::{BIN, tmp, write_obj};
+use common::ros::{Node, master, unique};
+use common::{BIN, pose_json, s, tmp, write_obj};
 
 const TABLE_Z: f64 = -0.2;
-
-fn required() -> bool {
-    std::env::var("BAXTER_ROS_REQUIRED").is_ok_and(|v| v == "1")
-}
-
-/// The master URI when one answers.
-fn master() -> Option<String> {
-    let skip = |why: String| {
-        assert!(!required(), "BAXTER_ROS_REQUIRED=1 but {why}");
-        eprintln!("note: skipping ROS test: {why}");
-        None
-    };
-    let Ok(uri) = std::env::var("ROS_MASTER_URI") else {
-        return skip("ROS_MASTER_URI is not set".into());
-    };
-    let hostport = uri
-        .trim_start_matches("http://")
-        .trim_end_matches('/')
-        .to_string();
-    let reachable = std::net::ToSocketAddrs::to_socket_addrs(&hostport)
-        .ok()
-        .and_then(|mut a| a.next())
-        .is_some_and(|a| std::net::TcpStream::connect_timeout(&a, Duration::from_secs(1)).is_ok());
-    if !reachable {
-        return skip(format!("no ROS master answers at {uri}"));
-    }
-    Some(uri)
-}
-
-/// A child process killed when dropped.
-struct Node(Child);
-
-impl Drop for Node {
-    fn drop(&mut self) {
-        let _ = self.0.kill();
-        let _ = self.0.wait();
-    }
-}
-
-fn unique(name: &str) -> String {
-    format!("{name}_{}", std::process::id())
-}
-
-fn s(p: &Path) -> &str {
-    p.to_str().unwrap()
-}
-
-fn pose_json(X: &Isometry3<f64>) -> String {
-    let (t, q) = (X.translation.vector, X.rotation);
-    serde_json::json!({
-        "position": [t.x, t.y, t.z],
-        "quaternion_xyzw": [q.i, q.j, q.k, q.w],
-    })
-    .to_string()
-}
 
 /// Connects (the stand-in needs a moment to register), with the timeouts of a busy machine.
 fn connect(uri: &str) -> RosBaxter {
@@ -99,7 +44,7 @@ fn connect(uri: &str) -> RosBaxter {
 
 #[test]
 fn ros_cube_from_the_hand_camera_topic_is_located_in_base() {
-    let Some(uri) = master() else {
+    let Some((uri, _serial)) = master() else {
         return;
     };
     let t0 = Instant::now();

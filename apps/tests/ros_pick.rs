@@ -10,9 +10,9 @@
 #![allow(non_snake_case)]
 
 use std::path::{Path, PathBuf};
-use std::process::{Child, Command, Stdio};
+use std::process::{Command, Stdio};
+use std::sync::Arc;
 use std::sync::atomic::{AtomicUsize, Ordering};
-use std::sync::{Arc, Mutex, MutexGuard};
 use std::time::{Duration, Instant};
 
 use baxter_driver::ros::msgs::baxter_core_msgs::JointCommand;
@@ -21,59 +21,10 @@ use nalgebra::{Isometry3, Vector3};
 use serde_json::Value;
 
 mod common;
-use common::{BIN, tmp, write_obj};
+use common::ros::{Node, master, unique};
+use common::{BIN, pose_json, s, tmp, write_obj};
 
 const TABLE_Z: f64 = -0.2;
-
-/// Baxter's topics are global: one scenario at a time per master.
-static SERIAL: Mutex<()> = Mutex::new(());
-
-fn required() -> bool {
-    std::env::var("BAXTER_ROS_REQUIRED").is_ok_and(|v| v == "1")
-}
-
-/// The master URI when one answers, holding the serialising lock.
-fn master() -> Option<(String, MutexGuard<'static, ()>)> {
-    let skip = |why: String| {
-        assert!(!required(), "BAXTER_ROS_REQUIRED=1 but {why}");
-        eprintln!("note: skipping ROS test: {why}");
-        None
-    };
-    let Ok(uri) = std::env::var("ROS_MASTER_URI") else {
-        return skip("ROS_MASTER_URI is not set".into());
-    };
-    let hostport = uri
-        .trim_start_matches("http://")
-        .trim_end_matches('/')
-        .to_string();
-    let reachable = std::net::ToSocketAddrs::to_socket_addrs(&hostport)
-        .ok()
-        .and_then(|mut a| a.next())
-        .is_some_and(|a| std::net::TcpStream::connect_timeout(&a, Duration::from_secs(1)).is_ok());
-    if !reachable {
-        return skip(format!("no ROS master answers at {uri}"));
-    }
-    Some((uri, SERIAL.lock().unwrap_or_else(|p| p.into_inner())))
-}
-
-/// A child process killed when dropped.
-struct Node(Child);
-
-impl Drop for Node {
-    fn drop(&mut self) {
-        let _ = self.0.kill();
-        let _ = self.0.wait();
-    }
-}
-
-/// A node name of this process: a killed node's registrations outlive it in the master.
-fn unique(name: &str) -> String {
-    format!("{name}_{}", std::process::id())
-}
-
-fn s(p: &Path) -> &str {
-    p.to_str().unwrap()
-}
 
 /// A 32 mm x 90 mm cylinder standing on the table at (x, y): its OBJ, its pose file, `X_BO`.
 fn cylinder_scene(x: f64, y: f64, name: &str) -> (PathBuf, PathBuf, Isometry3<f64>) {
@@ -84,18 +35,8 @@ fn cylinder_scene(x: f64, y: f64, name: &str) -> (PathBuf, PathBuf, Isometry3<f6
     let c = (bb.min.coords + bb.max.coords) / 2.0;
     let X_BO =
         Isometry3::translation(x, y, TABLE_Z) * Isometry3::translation(-c.x, -c.y, -bb.min.z);
-    let q = X_BO.rotation;
-    let t = X_BO.translation.vector;
     let pose = tmp(&format!("{name}_pose.json"));
-    std::fs::write(
-        &pose,
-        serde_json::json!({
-            "position": [t.x, t.y, t.z],
-            "quaternion_xyzw": [q.i, q.j, q.k, q.w],
-        })
-        .to_string(),
-    )
-    .unwrap();
+    std::fs::write(&pose, pose_json(&X_BO)).unwrap();
     (obj, pose, X_BO)
 }
 

@@ -8,6 +8,8 @@ use std::process::Command;
 
 use mesh_sampling::RawMesh;
 
+pub mod ros;
+
 pub const BIN: &str = env!("CARGO_BIN_EXE_baxter-grasp");
 pub const FIXTURES: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/../../shared/fixtures");
 
@@ -59,4 +61,20 @@ pub fn write_obj(raw: &RawMesh, name: &str) -> PathBuf {
     let path = tmp(name);
     std::fs::write(&path, s).unwrap();
     path
+}
+
+/// A path as a command-line argument (test paths are UTF-8).
+pub fn s(p: &Path) -> &str {
+    p.to_str().unwrap()
+}
+
+/// A pose as `pick --object-pose` and `baxter-sim-node --object-pose` read it, in the
+/// position + quaternion form.
+pub fn pose_json(X: &nalgebra::Isometry3<f64>) -> String {
+    let (t, q) = (X.translation.vector, X.rotation);
+    serde_json::json!({
+        "position": [t.x, t.y, t.z],
+        "quaternion_xyzw": [q.i, q.j, q.k, q.w],
+    })
+    .to_string()
 }
