@@ -1,15 +1,14 @@
 //! Grasps to execute: the planner's `X_OG` with the width the gripper should close to, and
 //! the robot-aware planning `pick` uses by default ([`plan_for_pick`], [`ReachCheck`]).
 
-use baxter_driver::collision::CollisionModel;
 use baxter_driver::{Robot, SimBaxter, SimConfig};
 use nalgebra::{DVector, Isometry3, Unit, Vector3};
 use serde::Deserialize;
 
+use super::error::PickError;
 use super::motion::MotionPlanner;
 use super::pose::{MatrixJson, rigid_from_row_major};
-use super::run::PickSetup;
-use super::scene::table_obstacle;
+use super::run::{ArmScene, PickSetup};
 use super::sequence::SequenceParams;
 use gripper_collision::{Grasp, ObjectGeometry, check_rolls};
 use mesh_sampling::MeshSurface;
@@ -189,24 +188,8 @@ pub fn plan_for_pick(
             .map_err(|e| AppError::Failure(format!("simulated robot: {e}")))?,
         ),
     };
-    let model = robot.model().clone();
-    let q_other: Vec<f64> = robot
-        .joint_state(setup.arm.other())
-        .map_err(|e| AppError::Failure(format!("reading the other arm: {e}")))?
-        .positions
-        .iter()
-        .copied()
-        .collect();
-    let collision = CollisionModel::new(&model)
-        .map_err(|e| AppError::Failure(format!("collision model: {e}")))?
-        .with_obstacle(table_obstacle(setup.table_z));
-    let planner = MotionPlanner {
-        arm: setup.arm,
-        chain: model.arm(setup.arm),
-        collision: &collision,
-        q_other,
-        options: setup.motion.clone(),
-    };
+    let scene = ArmScene::read(robot, setup).map_err(PickError::into_app)?;
+    let planner = scene.planner(setup);
     let q_overhead = planner
         .overhead(setup.overhead_B)
         .map_err(|e| AppError::BadInput(e.to_string()))?;
@@ -303,7 +286,9 @@ pub fn parse_grasps_json(text: &str) -> Result<Vec<GraspSpec>, String> {
 
 #[cfg(test)]
 mod tests {
+    use super::super::scene::table_obstacle;
     use super::*;
+    use baxter_driver::collision::CollisionModel;
     use baxter_driver::{Arm, BaxterModel, NEUTRAL};
     use nalgebra::{Translation3, UnitQuaternion};
 

@@ -1,7 +1,7 @@
 //! One pick on any robot: the collision scene, the planner and the executor put together.
 
 use baxter_driver::collision::CollisionModel;
-use baxter_driver::{Arm, Robot};
+use baxter_driver::{Arm, BaxterModel, Robot};
 use nalgebra::{Isometry3, Vector3};
 
 use super::backend::table_obstacle;
@@ -53,6 +53,58 @@ pub struct PickRun {
     pub target_X_BO: Isometry3<f64>,
 }
 
+/// What the executor plans in, read from the robot once: its model, the self-collision model
+/// with the table, and the other arm's configuration. The reach check in
+/// [`super::grasps::plan_for_pick`] plans in the same scene, so it accepts exactly what the
+/// executor can execute.
+pub struct ArmScene {
+    model: BaxterModel,
+    collision: CollisionModel,
+    q_other: Vec<f64>,
+}
+
+impl ArmScene {
+    /// Reads `robot` for `setup`'s arm and table.
+    ///
+    /// # Errors
+    /// [`PickError::BadParameter`] when the collision model cannot be built,
+    /// [`PickError::Robot`] when the other arm cannot be read (nothing was moving).
+    pub fn read(robot: &mut dyn Robot, setup: &PickSetup) -> Result<Self, PickError> {
+        let model = robot.model().clone();
+        let collision = CollisionModel::new(&model)
+            .map_err(|e| PickError::BadParameter(format!("collision model: {e}")))?
+            .with_obstacle(table_obstacle(setup.table_z));
+        let q_other: Vec<f64> = robot
+            .joint_state(setup.arm.other())
+            .map_err(|e| PickError::Robot {
+                stage: "read the other arm".into(),
+                attempt: 0,
+                source: e,
+                stop: "nothing was moving".into(),
+            })?
+            .positions
+            .iter()
+            .copied()
+            .collect();
+        Ok(Self {
+            model,
+            collision,
+            q_other,
+        })
+    }
+
+    /// The motion planner of `setup`'s arm in this scene.
+    pub fn planner(&self, setup: &PickSetup) -> MotionPlanner<'_> {
+        MotionPlanner {
+            arm: setup.arm,
+            chain: self.model.arm(setup.arm),
+            collision: &self.collision,
+            q_other: self.q_other.clone(),
+            options: setup.motion.clone(),
+        }
+    }
+}
+
 /// Picks the object at `X_BO` on `robot` with the first executable of `grasps`.
 ///
 /// # Errors
@@ -72,29 +124,8 @@ pub fn pick_on(
             setup.table_z
         )));
     }
-    let model = robot.model().clone();
-    let collision = CollisionModel::new(&model)
-        .map_err(|e| PickError::BadParameter(format!("collision model: {e}")))?
-        .with_obstacle(table_obstacle(setup.table_z));
-    let q_other: Vec<f64> = robot
-        .joint_state(setup.arm.other())
-        .map_err(|e| PickError::Robot {
-            stage: "read the other arm".into(),
-            attempt: 0,
-            source: e,
-            stop: "nothing was moving".into(),
-        })?
-        .positions
-        .iter()
-        .copied()
-        .collect();
-    let planner = MotionPlanner {
-        arm: setup.arm,
-        chain: model.arm(setup.arm),
-        collision: &collision,
-        q_other,
-        options: setup.motion.clone(),
-    };
+    let scene = ArmScene::read(robot, setup)?;
+    let planner = scene.planner(setup);
     let q_overhead = planner.overhead(setup.overhead_B)?;
     let (result, log) = execute_pick(
         robot,
