@@ -609,8 +609,10 @@ pub fn plan_with(
     // The collision geometry (parry's BVH over the mesh, a few ms on the pawn) is built on one
     // thread while the first round is scored on the others; its error, if any, is reported
     // when the first check needs it, as before.
-    let mut geometry: Option<Result<ObjectGeometry, String>> = None;
-    let mut object: Option<ObjectGeometry> = None;
+    let build = || {
+        ObjectGeometry::from_triangles(mesh.vertices(), mesh.triangles()).map_err(|e| e.to_string())
+    };
+    let mut object: Option<Result<ObjectGeometry, String>> = None;
     let mut pool: Vec<Scored> = Vec::new();
     let mut seen: HashSet<[u64; 6]> = HashSet::new();
     let mut stop = PlanStop::RoundLimit;
@@ -659,15 +661,9 @@ pub fn plan_with(
                 })
                 .collect()
         };
-        let scores = if object.is_none() && geometry.is_none() && !fresh.is_empty() {
-            let (built, scores) = rayon::join(
-                || {
-                    ObjectGeometry::from_triangles(mesh.vertices(), mesh.triangles())
-                        .map_err(|e| e.to_string())
-                },
-                score_all,
-            );
-            geometry = Some(built);
+        let scores = if object.is_none() && !fresh.is_empty() {
+            let (built, scores) = rayon::join(build, score_all);
+            object = Some(built);
             scores
         } else {
             score_all()
@@ -716,16 +712,10 @@ pub fn plan_with(
             if unchecked.is_empty() {
                 break;
             }
-            if object.is_none() {
-                let built = geometry.take().unwrap_or_else(|| {
-                    ObjectGeometry::from_triangles(mesh.vertices(), mesh.triangles())
-                        .map_err(|e| e.to_string())
-                });
-                object = Some(built.map_err(|e| PlanError(format!("collision geometry: {e}")))?);
-            }
             let object = object
+                .get_or_insert_with(build)
                 .as_ref()
-                .ok_or_else(|| PlanError("no geometry".into()))?;
+                .map_err(|e| PlanError(format!("collision geometry: {e}")))?;
             let checks = checks(object, cfg, table_z)?;
             progress.stage("collision", unchecked.len() as u64);
             let n = cfg.orientations;
