@@ -39,6 +39,16 @@ fn pose_file(
     (path, X_BO)
 }
 
+/// The 32 mm x 90 mm test cylinder standing on the table at (x, 0.3): its OBJ, pose file and
+/// `X_BO`, the files named after `name`.
+fn cylinder_scene(x: f64, name: &str) -> (PathBuf, PathBuf, Isometry3<f64>) {
+    let raw = shapes::cylinder(0.016, 0.09, 48).unwrap();
+    let mesh = surface(raw.clone());
+    let path = write_obj(&raw, &format!("{name}.obj"));
+    let (pose, X_BO) = pose_file(&mesh, x, 0.3, 0.0, &format!("{name}_pose.json"));
+    (path, pose, X_BO)
+}
+
 fn json(path: &Path) -> Value {
     serde_json::from_str(&std::fs::read_to_string(path).unwrap()).unwrap()
 }
@@ -140,10 +150,7 @@ fn course_pawn_and_nozzle_each_grasp_placed_or_explained() {
 /// approaches the left arm cannot execute, the reach-checked ones are all executable.
 #[test]
 fn reach_check_is_the_default_and_can_be_turned_off() {
-    let raw = shapes::cylinder(0.016, 0.09, 48).unwrap();
-    let mesh = surface(raw.clone());
-    let path = write_obj(&raw, "cyl_reach.obj");
-    let (pose, _) = pose_file(&mesh, 0.7, 0.3, 0.0, "cyl_reach_pose.json");
+    let (path, pose, _) = cylinder_scene(0.7, "cyl_reach");
     let placed = |extra: &[&str], name: &str| {
         let out = tmp(&format!("{name}.json"));
         let mut args = vec![
@@ -212,10 +219,7 @@ fn reach_check_is_the_default_and_can_be_turned_off() {
 
 #[test]
 fn chosen_grasp_waypoints_and_events_are_reported() {
-    let raw = shapes::cylinder(0.016, 0.09, 48).unwrap();
-    let mesh = surface(raw.clone());
-    let path = write_obj(&raw, "cyl2.obj");
-    let (pose, X_BO) = pose_file(&mesh, 0.7, 0.3, 0.0, "cyl2_pose.json");
+    let (path, pose, X_BO) = cylinder_scene(0.7, "cyl2");
     let out = tmp("cyl2.json");
     let svg = tmp("cyl2.svg");
     let r = run(&[
@@ -303,10 +307,7 @@ fn chosen_grasp_waypoints_and_events_are_reported() {
 
 #[test]
 fn unreachable_object_is_a_typed_error_and_nothing_moves() {
-    let raw = shapes::cylinder(0.016, 0.09, 48).unwrap();
-    let mesh = surface(raw.clone());
-    let path = write_obj(&raw, "cyl3.obj");
-    let (pose, _) = pose_file(&mesh, 1.9, 0.3, 0.0, "far_pose.json");
+    let (path, pose, _) = cylinder_scene(1.9, "cyl3");
     let out = tmp("far.json");
     let r = run(&[
         "pick",
@@ -340,10 +341,7 @@ fn unreachable_object_is_a_typed_error_and_nothing_moves() {
 /// Plans grasps on a cylinder into a file, then puts a grasp 6 cm beside it first.
 #[test]
 fn a_missed_grasp_is_retried_with_the_next() {
-    let raw = shapes::cylinder(0.016, 0.09, 48).unwrap();
-    let mesh = surface(raw.clone());
-    let path = write_obj(&raw, "cyl4.obj");
-    let (pose, _) = pose_file(&mesh, 0.7, 0.3, 0.0, "cyl4_pose.json");
+    let (path, pose, _) = cylinder_scene(0.7, "cyl4");
     let plan = tmp("cyl4_plan.json");
     let r = run(&[
         "plan",
@@ -402,10 +400,7 @@ fn a_missed_grasp_is_retried_with_the_next() {
 
 #[test]
 fn estop_mid_sequence_stops_safely_with_an_error() {
-    let raw = shapes::cylinder(0.016, 0.09, 48).unwrap();
-    let mesh = surface(raw.clone());
-    let path = write_obj(&raw, "cyl5.obj");
-    let (pose, _) = pose_file(&mesh, 0.7, 0.3, 0.0, "cyl5_pose.json");
+    let (path, pose, _) = cylinder_scene(0.7, "cyl5");
     let out = tmp("cyl5.json");
     let r = run(&[
         "pick",
@@ -550,10 +545,7 @@ fn cube_located_in_an_image_is_picked_and_a_cube_out_of_view_is_named() {
 
 #[test]
 fn ros_backend_and_bad_inputs_are_refused_with_reasons() {
-    let raw = shapes::cylinder(0.016, 0.09, 48).unwrap();
-    let mesh = surface(raw.clone());
-    let path = write_obj(&raw, "cyl6.obj");
-    let (pose, _) = pose_file(&mesh, 0.7, 0.3, 0.0, "cyl6_pose.json");
+    let (path, pose, _) = cylinder_scene(0.7, "cyl6");
     if cfg!(feature = "ros") {
         // A ROS build tries to connect: no master there is a typed error, nothing moved.
         let r = run(&[
