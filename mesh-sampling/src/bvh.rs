@@ -4,25 +4,28 @@
 //! rather than for generality. Nodes are four-wide: the boxes of four children in
 //! structure-of-arrays `f32` form (rounded outward and grown by a few ulps, so distances computed
 //! in `f32` never exceed the true ones), 128 bytes on two cache lines, so one visit tests four
-//! boxes at once. Leaves are runs of a few triangles whose data (`a`, `b - a`, `c - a`, unit
-//! normal, `f64`) is stored contiguously in leaf order. The build is binned SAH over triangle
-//! centroids (median splits for small nodes), collapsed from a binary tree.
+//! boxes at once. Leaves are runs of up to twelve triangles: their exact data (`a`, `b - a`,
+//! `c - a`, `f64`) is stored contiguously in leaf order, and beside it, per leaf, a disk holding
+//! each triangle (normal, plane offset, centre, radius) in structure-of-arrays `f32` form, so a
+//! leaf's lower bounds are computed four triangles at a time. The build is binned SAH over
+//! triangle centroids (median splits for small nodes), collapsed from a binary tree.
 //!
 //! Closest point: leaves of a node are tested nearest first, then the nearest inner child is
 //! entered and the others are stacked with their distances; anything whose squared box
-//! distance exceeds the best so far is pruned. In a leaf, every triangle first gets a
-//! branch-free lower bound (distance to its plane, combined with the lateral distance from the
-//! foot of the perpendicular to a circle holding the triangle); only triangles whose bound is
-//! below the best so far get the exact test, which pays far from a finely tessellated surface
-//! (robust force closure's 1.5 cm perturbations), where many triangles are almost as near.
-//! Ray casts use the same tree with slab tests, nearest entry first.
+//! distance exceeds the best so far is pruned. The node visit decides which lanes to stack and
+//! which leaves to open with masks rather than branches (its branches were the query's most
+//! mispredicted). In a leaf, every triangle first gets a branch-free lower bound (its distance
+//! to the disk, less a slack above the `f32` rounding); only triangles whose bound is below the
+//! best so far get the exact test, which pays far from a finely tessellated surface (robust
+//! force closure's 1.5 cm perturbations), where many triangles are almost as near. Ray casts
+//! use the same tree with slab tests, nearest entry first.
 
 use nalgebra::{Point3, Vector3};
 
 /// Leaves hold at most this many triangles unless the tree is too deep to split further.
-const LEAF_MAX: usize = 8;
+const LEAF_MAX: usize = 12;
 /// Nodes this small are split at the centroid median instead of by SAH.
-const SMALL: usize = 12;
+const SMALL: usize = 18;
 /// SAH bins per axis.
 const BINS: usize = 12;
 /// No node is split below this depth, so traversal stacks of this size cannot overflow.
@@ -38,7 +41,7 @@ const RAY_SLACK: f64 = 1e-10;
 struct Node4 {
     min: [[f32; 4]; 3],
     max: [[f32; 4]; 3],
-    /// Internal child: its node index. Leaf: first triangle (leaf order).
+    /// Internal child: its node index. Leaf: its index in [`Bvh::bounds`] and [`Bvh::firsts`].
     child: [u32; 4],
     /// Zero for an internal child, else the leaf's triangle count. Unused lanes have an empty
     /// box (`min = +inf`, `max = -inf`), so no query ever enters them.
@@ -66,37 +69,83 @@ struct BNode {
     count: u32,
 }
 
-/// A triangle as the inner loops read it: corner `a` and edges `b - a`, `c - a` (m), the
-/// unit normal (zero for a degenerate triangle), and a circle in its plane that holds it
-/// (centre `c`, radius `r`, m). Normal and circle give the cheap lower bound that decides
-/// whether the exact closest-point test is needed.
+/// A triangle as the exact tests read it: corner `a` and edges `b - a`, `c - a` (m).
 #[derive(Clone, Copy, Debug)]
 struct Tri {
     a: Vector3<f64>,
     ab: Vector3<f64>,
     ac: Vector3<f64>,
-    n: Vector3<f64>,
-    c: Vector3<f64>,
-    r: f64,
 }
 
-impl Tri {
-    /// A lower bound of the squared distance (m^2) from `p` to the triangle: the squared
-    /// distance to its plane plus the squared distance, in the plane, from the foot of the
-    /// perpendicular to the circle. Branch-free, so a leaf's bounds are computed together.
+/// A leaf's triangles as its lower bounds read them, one lane per triangle in `f32`
+/// structure-of-arrays form (256 bytes, four cache lines), so the bounds of a whole leaf are
+/// computed together in vector registers: each triangle's unit normal `n`, plane offset
+/// `d = n . a`, and a disk in its plane that holds it (centre `c`, radius `r`, m). The distance
+/// to the disk bounds the distance to the triangle from below.
+#[derive(Clone, Copy, Debug)]
+#[repr(C, align(64))]
+struct LeafBounds {
+    n: [[f32; LEAF_MAX]; 3],
+    d: [f32; LEAF_MAX],
+    c: [[f32; LEAF_MAX]; 3],
+    r: [f32; LEAF_MAX],
+}
+
+impl LeafBounds {
+    /// Unused lanes: a disk at infinity (they are also masked out by the leaf's count).
+    const EMPTY: Self = Self {
+        n: [[0.0; LEAF_MAX]; 3],
+        d: [0.0; LEAF_MAX],
+        c: [[f32::INFINITY; LEAF_MAX]; 3],
+        r: [0.0; LEAF_MAX],
+    };
+
+    /// Squared distances (m^2, `f32`) from `p` to the lanes' disks: the squared distance to
+    /// the plane plus the squared distance, in the plane, from the foot of the perpendicular
+    /// to the disk. Branch-free; the foot is formed as a vector rather than as
+    /// `|p - c|^2 - plane^2`, which cancels.
     #[inline(always)]
-    fn lower_bound2(&self, p: &Vector3<f64>) -> f64 {
-        let plane = self.n.dot(&(p - self.a));
-        let plane2 = plane * plane;
-        let foot2 = (p - self.c).norm_squared() - plane2;
-        let lateral = (foot2.max(0.0).sqrt() - self.r).max(0.0);
-        plane2 + lateral * lateral
+    fn distances2(&self, p: &[f32; 3]) -> [f32; LEAF_MAX] {
+        let mut out = [0.0f32; LEAF_MAX];
+        // In fours, which is what the vectorizer turns into clean SSE (one lane per triangle).
+        for quad in 0..LEAF_MAX / 4 {
+            let d = self.quad_distances2(quad * 4, p);
+            out[quad * 4..quad * 4 + 4].copy_from_slice(&d);
+        }
+        out
+    }
+
+    /// [`Self::distances2`] of lanes `at..at + 4`.
+    #[inline(always)]
+    #[allow(clippy::needless_range_loop)] // parallel arrays: indices say which lane is which
+    fn quad_distances2(&self, at: usize, p: &[f32; 3]) -> [f32; 4] {
+        let q = |a: &[f32; LEAF_MAX]| -> [f32; 4] { [a[at], a[at + 1], a[at + 2], a[at + 3]] };
+        let (nx, ny, nz) = (q(&self.n[0]), q(&self.n[1]), q(&self.n[2]));
+        let (cx, cy, cz) = (q(&self.c[0]), q(&self.c[1]), q(&self.c[2]));
+        let (d, r) = (q(&self.d), q(&self.r));
+        let mut out = [0.0f32; 4];
+        for lane in 0..4 {
+            let plane = nx[lane] * p[0] + ny[lane] * p[1] + nz[lane] * p[2] - d[lane];
+            let fx = p[0] - cx[lane] - nx[lane] * plane;
+            let fy = p[1] - cy[lane] - ny[lane] * plane;
+            let fz = p[2] - cz[lane] - nz[lane] * plane;
+            let foot = (fx * fx + fy * fy + fz * fz).sqrt();
+            let lateral = hi(foot - r[lane], 0.0);
+            out[lane] = plane * plane + lateral * lateral;
+        }
+        out
     }
 }
 
 /// The best triangle so far of a closest-point query.
 struct Nearest {
     d2: f64,
+    /// A leaf's triangles whose `f32` disk distance (squared) is above this are dismissed:
+    /// `(sqrt(d2) + slack)^2`, grown beyond its `f32` rounding, where `slack` exceeds the
+    /// `f32` error of that distance, so no triangle that may be nearer is dismissed.
+    dismiss: f32,
+    /// See [`disk_slack`] (m).
+    slack: f64,
     /// Boxes are entered while their f32 distance is within this: a relative slack far above
     /// f32 rounding, so no box that may hold the answer is skipped.
     prune: f32,
@@ -106,6 +155,13 @@ struct Nearest {
 }
 
 impl Nearest {
+    /// Whether a triangle whose `f32` disk distance (squared) is `bound` cannot be nearer.
+    /// A bound that overflowed `f32` (infinite, or NaN from infinities) decides nothing.
+    #[inline(always)]
+    fn dismisses(&self, bound: f32) -> bool {
+        bound > self.dismiss && bound < f32::INFINITY
+    }
+
     /// Tests leaf-order triangle `k` exactly and keeps it if it is strictly closer.
     #[inline(always)]
     fn offer(&mut self, k: usize, t: &Tri, p: &Vector3<f64>) {
@@ -114,7 +170,10 @@ impl Nearest {
         let d2 = (ap - offset).norm_squared();
         if d2 < self.d2 {
             self.d2 = d2;
+            // Rounding to f32 moves a value by less than 1e-7 of it, so both stay above what
+            // they bound without a rounding branch.
             self.prune = ((d2 * (1.0 + 1e-5)) as f32).min(f32::MAX);
+            self.dismiss = ((d2.sqrt() + self.slack).powi(2) * (1.0 + 1e-6)) as f32;
             self.k = k;
             self.offset = offset;
             self.location = location;
@@ -147,6 +206,12 @@ pub(crate) struct Bvh {
     nodes: Vec<Node4>,
     /// Triangle data in leaf order.
     tris: Vec<Tri>,
+    /// Bounds of each leaf's first `LEAF_MAX` triangles; leaf lanes of nodes index this.
+    bounds: Vec<LeafBounds>,
+    /// First triangle (leaf order) of each leaf.
+    firsts: Vec<u32>,
+    /// Largest coordinate magnitude of the mesh (m): scales the `f32` slack.
+    largest: f64,
     /// Mesh triangle index of each leaf-order triangle.
     ids: Vec<u32>,
 }
@@ -410,7 +475,14 @@ fn closest_on_triangle(ap: &Vector3<f64>, t: &Tri) -> (Vector3<f64>, Location) {
 }
 
 /// Collapses the binary subtree at `b` into four-wide nodes; returns the node index.
-fn collapse(bin: &[BNode], b: usize, margin: f64, out: &mut Vec<Node4>) -> u32 {
+/// Leaves are numbered in the order they are met and their first triangles appended to `firsts`.
+fn collapse(
+    bin: &[BNode],
+    b: usize,
+    margin: f64,
+    out: &mut Vec<Node4>,
+    firsts: &mut Vec<u32>,
+) -> u32 {
     let me = out.len();
     out.push(Node4::EMPTY);
     let node = &bin[b];
@@ -441,10 +513,11 @@ fn collapse(bin: &[BNode], b: usize, margin: f64, out: &mut Vec<Node4>) -> u32 {
             built.max[k][lane] = round_up(child.bounds.max[k] + margin);
         }
         if child.count > 0 {
-            built.child[lane] = child.first;
+            built.child[lane] = firsts.len() as u32;
             built.count[lane] = child.count;
+            firsts.push(child.first);
         } else {
-            built.child[lane] = collapse(bin, c, margin, out);
+            built.child[lane] = collapse(bin, c, margin, out, firsts);
         }
     }
     out[me] = built;
@@ -521,7 +594,7 @@ fn sorted_by_distance(key: &[f32; 4]) -> [usize; 4] {
 fn pop_within<T: PartialOrd + Copy>(stack: &[(u32, T)], top: &mut usize, bound: T) -> Option<u32> {
     while *top > 0 {
         *top -= 1;
-        let (child, key) = stack[*top];
+        let (child, key) = stack[*top & (STACK - 1)];
         if key <= bound {
             return Some(child);
         }
@@ -546,9 +619,42 @@ fn sorted_lanes<T: PartialOrd + Copy>(key: &[T; 4]) -> [usize; 4] {
     o
 }
 
+/// Fills `lane` of `leaf` with the disk of triangle `t`: centred on its centroid, radius the
+/// farthest corner, everything rounded outward to `f32` and the radius grown by a few `f32`
+/// ulps, so the disk holds the triangle. A degenerate triangle gets a zero normal: its disk is
+/// then a ball around the centroid, which still holds it.
+fn disk_lane(leaf: &mut LeafBounds, lane: usize, t: &Tri) {
+    let n = t.ab.cross(&t.ac);
+    let len = n.norm();
+    let n = if len > 0.0 { n / len } else { Vector3::zeros() };
+    let centroid = t.a + (t.ab + t.ac) / 3.0;
+    let r = [t.a, t.a + t.ab, t.a + t.ac]
+        .iter()
+        .map(|v| (v - centroid).norm())
+        .fold(0.0, f64::max);
+    for k in 0..3 {
+        leaf.n[k][lane] = n[k] as f32;
+        leaf.c[k][lane] = centroid[k] as f32;
+    }
+    leaf.d[lane] = n.dot(&t.a) as f32;
+    leaf.r[lane] = round_up(r * (1.0 + 8.0 * f64::from(f32::EPSILON)));
+}
+
+/// How far (m) the `f32` disk distance of a leaf's triangle from `p` can fall below the true
+/// distance to the triangle. The disk holds the triangle, so the exact distance to it is a
+/// lower bound; the `f32` one differs by the rounding of `p`, of the disk data (normal,
+/// offset, centre, radius) and of a dozen operations, each a few `f32` ulps of the largest
+/// coordinate involved: at most about 3e-6 of it. This slack (about 80 ulps) is three times
+/// that, and still far below the distances that decide the pruning.
+fn disk_slack(p: &Vector3<f64>, largest: f64) -> f64 {
+    1e-5 * (p.amax() + largest)
+}
+
 /// Traversal stack capacity: at most three entries per level of four-wide nodes, plus the
 /// scratch slots a node writes past the top.
-const STACK: usize = 3 * MAX_DEPTH + 4;
+/// A power of two, so indices masked with `STACK - 1` need no bounds check (the mask never
+/// changes one: `top` stays below `3 * MAX_DEPTH + 4`).
+const STACK: usize = (3 * MAX_DEPTH + 4).next_power_of_two();
 
 impl Bvh {
     /// Builds the tree; `triangles` must index `vertices` (checked by repair) and be non-empty.
@@ -580,34 +686,32 @@ impl Bvh {
         // in f32 from a rounded query point never exceed the true distance to the true box.
         let margin = 8.0 * f64::from(f32::EPSILON) * largest;
         let mut nodes4 = Vec::with_capacity(nodes.len() / 3 + 1);
-        collapse(&nodes, 0, margin, &mut nodes4);
-        let tris = ids
+        let mut firsts = Vec::with_capacity(nodes.len() / 2 + 1);
+        collapse(&nodes, 0, margin, &mut nodes4, &mut firsts);
+        let tris: Vec<Tri> = ids
             .iter()
             .map(|&t| {
                 let [a, b, c] = triangles[t as usize].map(|i| vertices[i as usize].coords);
-                let (ab, ac) = (b - a, c - a);
-                let n = ab.cross(&ac);
-                let len = n.norm();
-                let centroid = (a + b + c) / 3.0;
-                let r = (a - centroid)
-                    .norm()
-                    .max((b - centroid).norm())
-                    .max((c - centroid).norm());
                 Tri {
                     a,
-                    ab,
-                    ac,
-                    n: if len > 0.0 { n / len } else { Vector3::zeros() },
-                    c: centroid,
-                    // Grown far beyond the rounding of the centroid and of the lateral
-                    // distance, so the bound never exceeds the true distance.
-                    r: r + 1e-9 * (largest + r),
+                    ab: b - a,
+                    ac: c - a,
                 }
             })
             .collect();
+        let mut bounds = vec![LeafBounds::EMPTY; firsts.len()];
+        for (leaf, &first) in bounds.iter_mut().zip(&firsts) {
+            let first = first as usize;
+            for (lane, t) in tris[first..].iter().take(LEAF_MAX).enumerate() {
+                disk_lane(leaf, lane, t);
+            }
+        }
         Self {
             nodes: nodes4,
             tris,
+            bounds,
+            firsts,
+            largest,
             ids,
         }
     }
@@ -618,6 +722,8 @@ impl Bvh {
         let pv = p.coords;
         let mut best = Nearest {
             d2: f64::INFINITY,
+            dismiss: f32::INFINITY,
+            slack: disk_slack(&pv, self.largest),
             prune: f32::MAX,
             k: 0,
             offset: Vector3::zeros(),
@@ -630,20 +736,32 @@ impl Bvh {
             let n = &self.nodes[node as usize];
             let d2 = box_distances2(n, &pf);
             let order = sorted_by_distance(&d2);
+            let mut within = [false; 4];
+            let mut is_leaf = [false; 4];
+            for lane in 0..4 {
+                within[lane] = d2[lane] <= best.prune;
+                is_leaf[lane] = n.count[lane] > 0;
+            }
             // Inner children within reach go on the stack farthest first, so the nearest is
             // popped next; written unconditionally and kept by moving `top`, without branches.
             for &lane in order.iter().rev() {
-                stack[top] = (n.child[lane], d2[lane]);
-                top += usize::from(d2[lane] <= best.prune && n.count[lane] == 0);
+                stack[top & (STACK - 1)] = (n.child[lane], d2[lane]);
+                // `&`, not `&&`: a short-circuit here compiles to a mispredicted branch.
+                top += usize::from(within[lane]) & usize::from(!is_leaf[lane]);
             }
+            // Leaf lanes within reach, nearest first, gathered the same way.
+            let mut leaves = [0usize; 4];
+            let mut n_leaves = 0;
             for &lane in &order {
+                leaves[n_leaves & 3] = lane;
+                n_leaves += usize::from(within[lane]) & usize::from(is_leaf[lane]);
+            }
+            for &lane in &leaves[..n_leaves] {
                 if d2[lane] > best.prune {
                     break;
                 }
                 let count = n.count[lane] as usize;
-                if count > 0 {
-                    self.closest_in_leaf(n.child[lane] as usize, count, &pv, &mut best);
-                }
+                self.closest_in_leaf(n.child[lane] as usize, count, &pf, &pv, &mut best);
             }
             // The nearest child, or the next subtree that can still hold a closer point.
             match pop_within(&stack, &mut top, best.prune) {
@@ -666,26 +784,35 @@ impl Bvh {
         }
     }
 
-    /// Offers the triangles of the leaf `first..first + count` to `best`: lower bounds for all
-    /// of them first, then the exact test for those whose bound is below the best so far.
-    #[inline(always)]
-    fn closest_in_leaf(&self, first: usize, count: usize, p: &Vector3<f64>, best: &mut Nearest) {
-        let leaf = &self.tris[first..first + count];
-        let mut bound = [0.0f64; LEAF_MAX];
+    /// Offers the `count` triangles of leaf `leaf` to `best`: lower bounds for all of them
+    /// first, then the exact test for those whose bound is below the best so far.
+    // Not inlined: inside the traversal loop it made the loop spill its registers (measured).
+    #[inline(never)]
+    fn closest_in_leaf(
+        &self,
+        leaf: usize,
+        count: usize,
+        pf: &[f32; 3],
+        p: &Vector3<f64>,
+        best: &mut Nearest,
+    ) {
+        let first = self.firsts[leaf] as usize;
+        let tris = &self.tris[first..first + count];
+        let bound = self.bounds[leaf].distances2(pf);
         let mut mask = 0u32;
-        for (k, t) in leaf.iter().enumerate().take(LEAF_MAX) {
-            bound[k] = t.lower_bound2(p);
-            mask |= u32::from(bound[k] < best.d2) << k;
+        for (lane, &b) in bound.iter().enumerate() {
+            mask |= u32::from(!best.dismisses(b)) << lane;
         }
+        mask &= (1u32 << count.min(LEAF_MAX)) - 1;
         while mask != 0 {
             let k = mask.trailing_zeros() as usize;
             mask &= mask - 1;
-            if bound[k] < best.d2 {
-                best.offer(first + k, &leaf[k], p);
+            if !best.dismisses(bound[k]) {
+                best.offer(first + k, &tris[k], p);
             }
         }
         // Leaves longer than LEAF_MAX exist only at MAX_DEPTH: their tail is tested directly.
-        for (k, t) in leaf.iter().enumerate().skip(LEAF_MAX) {
+        for (k, t) in tris.iter().enumerate().skip(LEAF_MAX) {
             best.offer(first + k, t, p);
         }
     }
@@ -723,7 +850,7 @@ impl Bvh {
                 if count == 0 {
                     continue;
                 }
-                let first = n.child[lane] as usize;
+                let first = self.firsts[n.child[lane] as usize] as usize;
                 for (k, t) in self.tris[first..first + count].iter().enumerate() {
                     if let Some(hit) = ray_triangle(&o.coords, d, t, best_t) {
                         best_t = hit;
