@@ -13,7 +13,7 @@ use nalgebra::{Isometry3, Point3, Vector3};
 use serde_json::Value;
 
 mod common;
-use common::{FIXTURES, run, s, tmp, write_obj};
+use common::{FIXTURES, PICK_WAYPOINTS, run, s, tmp, waypoint_names, write_obj};
 
 const TABLE_Z: f64 = -0.2;
 
@@ -243,22 +243,8 @@ fn chosen_grasp_waypoints_and_events_are_reported() {
     assert!(r.stdout.contains("placed"), "{}", r.stdout);
     let j = json(&out);
     assert!(j["success"].as_bool().unwrap());
-    let names: Vec<&str> = j["waypoints"]
-        .as_array()
-        .unwrap()
-        .iter()
-        .map(|w| w["name"].as_str().unwrap())
-        .collect();
-    let tail = [
-        "overhead",
-        "pre_grasp",
-        "grasp",
-        "lift",
-        "over",
-        "place",
-        "retreat",
-    ];
-    assert_eq!(&names[names.len() - 7..], tail);
+    let names = waypoint_names(&j);
+    assert_eq!(&names[names.len() - 7..], PICK_WAYPOINTS);
     for w in j["waypoints"].as_array().unwrap() {
         assert_eq!(w["joints"].as_array().unwrap().len(), 7);
         assert_eq!(w["X_BG"].as_array().unwrap().len(), 4);
@@ -321,8 +307,7 @@ fn unreachable_object_is_a_typed_error_and_nothing_moves() {
         s(&out),
         "--quiet",
     ]);
-    assert_eq!(r.code, 3, "{}", r.stderr);
-    assert!(r.stderr.contains("so the arm did not move"), "{}", r.stderr);
+    r.assert_exit(3, &["so the arm did not move"]);
     let j = json(&out);
     assert!(j["waypoints"].as_array().unwrap().is_empty());
     assert!(j["gripper_events"].as_array().unwrap().is_empty());
@@ -381,12 +366,7 @@ fn a_missed_grasp_is_retried_with_the_next() {
     assert!(j["rejected_grasps"][0]["executed"].as_bool().unwrap());
     assert!(j["attempts"].as_u64().unwrap() >= 2);
     assert_ne!(j["chosen_grasp"]["index"], 0);
-    let names: Vec<&str> = j["waypoints"]
-        .as_array()
-        .unwrap()
-        .iter()
-        .map(|w| w["name"].as_str().unwrap())
-        .collect();
+    let names = waypoint_names(&j);
     assert_eq!(&names[..4], ["overhead", "pre_grasp", "grasp", "back_off"]);
     let first_close = j["gripper_events"]
         .as_array()
@@ -416,13 +396,7 @@ fn estop_mid_sequence_stops_safely_with_an_error() {
         s(&out),
         "--quiet",
     ]);
-    assert_eq!(r.code, 1, "{}", r.stderr);
-    assert!(r.stderr.contains("e-stopped"), "{}", r.stderr);
-    assert!(
-        r.stderr.contains("the arm was stopped (stop() ok)"),
-        "{}",
-        r.stderr
-    );
+    r.assert_exit(1, &["e-stopped", "the arm was stopped (stop() ok)"]);
     let j = json(&out);
     let w = j["waypoints"].as_array().unwrap();
     assert!(!w.is_empty() && w.len() < 7, "stopped mid-sequence: {w:?}");
@@ -538,9 +512,7 @@ fn cube_located_in_an_image_is_picked_and_a_cube_out_of_view_is_named() {
     ];
     args.extend_from_slice(&planner);
     let r = run(&args);
-    assert_eq!(r.code, 3, "{}", r.stderr);
-    assert!(r.stderr.contains("no cube located in"), "{}", r.stderr);
-    assert!(r.stderr.contains("empty_view.png"), "{}", r.stderr);
+    r.assert_exit(3, &["no cube located in", "empty_view.png"]);
 }
 
 #[test]
@@ -577,29 +549,14 @@ fn ros_backend_and_bad_inputs_are_refused_with_reasons() {
             "--backend",
             "ros",
         ]);
-        assert_eq!(r.code, 2);
-        assert!(
-            r.stderr.contains("rebuild with --features ros"),
-            "{}",
-            r.stderr
-        );
+        r.assert_exit(2, &["rebuild with --features ros"]);
     }
     let r = run(&["pick", "--mesh", s(&path), "--tf-frame", "pawn_tag"]);
-    assert_eq!(r.code, 2);
-    assert!(
-        r.stderr.contains("--tf-frame needs --backend ros"),
-        "{}",
-        r.stderr
-    );
+    r.assert_exit(2, &["--tf-frame needs --backend ros"]);
     let bad = tmp("bad_pose.json");
     std::fs::write(&bad, r#"{"position": [0.7, 0.3]}"#).unwrap();
     let r = run(&["pick", "--mesh", s(&path), "--object-pose", s(&bad)]);
-    assert_eq!(r.code, 2);
-    assert!(
-        r.stderr.contains("bad_pose.json") && r.stderr.contains("together"),
-        "{}",
-        r.stderr
-    );
+    r.assert_exit(2, &["bad_pose.json", "together"]);
     let r = run(&[
         "pick",
         "--mesh",
@@ -609,12 +566,7 @@ fn ros_backend_and_bad_inputs_are_refused_with_reasons() {
         "--lift",
         "-0.1",
     ]);
-    assert_eq!(r.code, 2);
-    assert!(
-        r.stderr.contains("--lift must be a finite distance"),
-        "{}",
-        r.stderr
-    );
+    r.assert_exit(2, &["--lift must be a finite distance"]);
     // No pose source at all is a usage error.
     let r = run(&["pick", "--mesh", s(&path)]);
     assert_eq!(r.code, 2);

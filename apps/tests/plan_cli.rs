@@ -524,8 +524,7 @@ fn score_reads_plan_output_and_emits_wrenches() {
     let one = tmp("one.json");
     std::fs::write(&one, r#"{"grasps":[{"contacts":[[0.2,0.0,0.1]]}]}"#).unwrap();
     let r = run(&["score", "--mesh", m, "--grasps", one.to_str().unwrap()]);
-    assert_eq!(r.code, 2);
-    assert!(r.stderr.contains("expected 2"), "{}", r.stderr);
+    r.assert_exit(2, &["expected 2"]);
 }
 
 #[test]

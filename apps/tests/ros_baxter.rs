@@ -10,13 +10,15 @@ use std::sync::{Arc, Mutex};
 use std::time::{Duration, Instant};
 
 use baxter_driver::ros::msgs::baxter_core_msgs::JointCommand;
-use baxter_driver::ros::{GripperConfig, RosBaxter, RosOptions};
+use baxter_driver::ros::{GripperConfig, RosBaxter};
 use baxter_driver::trajectory::{JointTrajectory, TimingOptions, time_parametrize};
 use baxter_driver::{Arm, NEUTRAL, Robot, RobotError};
 use nalgebra::DVector;
 
 mod common;
-use common::ros::{Node, master, required, unique};
+use common::ros::{
+    self, Node, busy_options, listen_to_left_joint_commands, master, required, unique,
+};
 
 const HALF_DEGREE: f64 = 0.5 * std::f64::consts::PI / 180.0;
 
@@ -30,36 +32,8 @@ fn spawn_sim(uri: &str, name: &str) -> Node {
     )
 }
 
-fn options(uri: &str, name: &str) -> RosOptions {
-    let mut o = RosOptions::new(uri);
-    o.node_name = unique(name);
-    // Registering ~25 topics with Debian's (Python) master takes seconds on a busy 2-core
-    // machine; the defaults are for a robot's dedicated computer.
-    o.startup_timeout_s = 15.0;
-    // States published at 100 Hz arrive with pauses of up to ~1 s when the 2 cores are shared
-    // with compilers; the robot's defaults (0.1 s, 1 s) are for its dedicated computer and
-    // are unit-tested in baxter-driver. The killed stand-in is still reported within 2 s.
-    o.max_state_age_s = 0.5;
-    o.connection_timeout_s = 2.0;
-    o
-}
-
 fn connect(uri: &str, name: &str) -> RosBaxter {
-    connect_with(options(uri, name))
-}
-
-fn connect_with(o: RosOptions) -> RosBaxter {
-    // The stand-in needs a moment to register; retry the first connection.
-    let t0 = Instant::now();
-    loop {
-        match RosBaxter::connect(o.clone()) {
-            Ok(r) => return r,
-            Err(e) if t0.elapsed() < Duration::from_secs(30) => {
-                eprintln!("waiting for the stand-in: {e}");
-            }
-            Err(e) => panic!("could not connect to the stand-in: {e}"),
-        }
-    }
+    ros::connect(busy_options(uri, name))
 }
 
 fn trajectory(robot: &mut RosBaxter, to: &[f64], velocity_scale: f64) -> JointTrajectory {
@@ -169,28 +143,10 @@ fn ros_limit_violation_is_refused_and_never_published() {
 
     // A listener of our own on the command topic records everything that goes out.
     let seen: Arc<Mutex<Vec<JointCommand>>> = Arc::default();
-    let rt = tokio::runtime::Builder::new_multi_thread()
-        .worker_threads(1)
-        .enable_all()
-        .build()
-        .unwrap();
-    let (nh, mut sub) = rt.block_on(async {
-        let nh = roslibrust::ros1::NodeHandle::new(&uri, &unique("/baxter_test_listener"))
-            .await
-            .unwrap();
-        let sub = nh
-            .subscribe::<JointCommand>("/robot/limb/left/joint_command", 100)
-            .await
-            .unwrap();
-        (nh, sub)
-    });
     let listener = {
         let seen = seen.clone();
-        rt.spawn(async move {
-            let _nh = nh;
-            while let Some(Ok(m)) = sub.next().await {
-                seen.lock().unwrap().push(m);
-            }
+        listen_to_left_joint_commands(&uri, "/baxter_test_listener", move |m| {
+            seen.lock().unwrap().push(m)
         })
     };
     let ok = [0.1, -0.5, 0.0, 0.8, 0.0, 1.2, 0.0];
@@ -206,7 +162,7 @@ fn ros_limit_violation_is_refused_and_never_published() {
     robot.wait(0.5).unwrap();
     let n_before = seen.lock().unwrap().len();
     robot.stop().unwrap();
-    listener.abort();
+    listener.stop();
     let seen = seen.lock().unwrap();
     // Streaming at 100 Hz: about 150 messages in 1.5 s, all of them the valid target.
     assert!(n_before > 50, "only {n_before} commands seen in 1.5 s");

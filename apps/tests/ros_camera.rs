@@ -9,38 +9,18 @@
 
 use std::f64::consts::{FRAC_PI_2, PI};
 use std::process::{Command, Stdio};
-use std::time::{Duration, Instant};
+use std::time::Instant;
 
-use baxter_driver::ros::{RosBaxter, RosOptions};
 use baxter_driver::{Arm, IkGoal, NEUTRAL, Robot};
 use mesh_sampling::shapes;
 use nalgebra::{Isometry3, Translation3, UnitQuaternion, Vector3};
 use serde_json::Value;
 
 mod common;
-use common::ros::{Node, master, unique};
+use common::ros::{BUSY_TIMEOUT_ARGS, Node, busy_options, connect, master, unique};
 use common::{BIN, pose_json, s, tmp, write_obj};
 
 const TABLE_Z: f64 = -0.2;
-
-/// Connects (the stand-in needs a moment to register), with the timeouts of a busy machine.
-fn connect(uri: &str) -> RosBaxter {
-    let mut o = RosOptions::new(uri);
-    o.node_name = unique("/baxter_test_camera");
-    o.startup_timeout_s = 15.0;
-    o.max_state_age_s = 0.5;
-    o.connection_timeout_s = 2.0;
-    let t0 = Instant::now();
-    loop {
-        match RosBaxter::connect(o.clone()) {
-            Ok(r) => return r,
-            Err(e) if t0.elapsed() < Duration::from_secs(30) => {
-                eprintln!("waiting for the stand-in: {e}");
-            }
-            Err(e) => panic!("could not connect to the stand-in: {e}"),
-        }
-    }
-}
 
 #[test]
 fn ros_cube_from_the_hand_camera_topic_is_located_in_base() {
@@ -82,7 +62,7 @@ fn ros_cube_from_the_hand_camera_topic_is_located_in_base() {
 
     // Put the left hand camera over the cube, pointing down, then let go of the robot.
     {
-        let mut robot = connect(&uri);
+        let mut robot = connect(busy_options(&uri, "/baxter_test_camera"));
         robot.enable().unwrap();
         let look = Isometry3::from_parts(
             Translation3::new(0.57, 0.08, TABLE_Z + 0.42),
@@ -123,16 +103,9 @@ fn ros_cube_from_the_hand_camera_topic_is_located_in_base() {
             s(&far),
             "--points",
             "surface",
-            "--ros-startup-timeout",
-            "30",
-            "--ros-max-state-age",
-            "0.5",
-            "--ros-connection-timeout",
-            "2",
-            "--quiet",
-            "--json",
-            s(&out),
         ])
+        .args(BUSY_TIMEOUT_ARGS)
+        .args(["--quiet", "--json", s(&out)])
         .output()
         .expect("run baxter-grasp");
     let stderr = String::from_utf8_lossy(&r.stderr);

@@ -15,14 +15,15 @@ use std::sync::Arc;
 use std::sync::atomic::{AtomicUsize, Ordering};
 use std::time::{Duration, Instant};
 
-use baxter_driver::ros::msgs::baxter_core_msgs::JointCommand;
 use mesh_sampling::{MeshSurface, RepairOptions, shapes};
 use nalgebra::{Isometry3, Vector3};
 use serde_json::Value;
 
 mod common;
-use common::ros::{Node, master, unique};
-use common::{BIN, pose_json, s, tmp, write_obj};
+use common::ros::{
+    BUSY_TIMEOUT_ARGS, CommandListener, Node, listen_to_left_joint_commands, master, unique,
+};
+use common::{BIN, PICK_WAYPOINTS, pose_json, s, tmp, waypoint_names, write_obj};
 
 const TABLE_Z: f64 = -0.2;
 
@@ -61,7 +62,7 @@ fn spawn_sim(uri: &str, name: &str, obj: &Path, pose: &Path) -> Node {
 }
 
 /// `pick --backend ros` arguments for `obj` against the master at `uri`, with the timeouts a
-/// busy 2-core machine needs (the robot's defaults are for its own computer; see ros_baxter.rs).
+/// busy 2-core machine needs ([`BUSY_TIMEOUT_ARGS`]).
 fn pick_args(uri: &str, obj: &Path, frame: &str, out: &Path) -> Vec<String> {
     [
         "pick",
@@ -75,17 +76,10 @@ fn pick_args(uri: &str, obj: &Path, frame: &str, out: &Path) -> Vec<String> {
         frame,
         "--points",
         "surface",
-        "--ros-startup-timeout",
-        "30",
-        "--ros-max-state-age",
-        "0.5",
-        "--ros-connection-timeout",
-        "2",
-        "--quiet",
-        "--json",
-        s(out),
     ]
     .iter()
+    .chain(&BUSY_TIMEOUT_ARGS)
+    .chain(&["--quiet", "--json", s(out)])
     .map(|a| a.to_string())
     .collect()
 }
@@ -93,42 +87,22 @@ fn pick_args(uri: &str, obj: &Path, frame: &str, out: &Path) -> Vec<String> {
 /// A subscriber of our own counting the left arm's joint commands.
 struct Listener {
     count: Arc<AtomicUsize>,
-    _task: tokio::task::JoinHandle<()>,
-    _runtime: tokio::runtime::Runtime,
+    _listener: CommandListener,
 }
 
 fn commands_seen(l: &Listener) -> usize {
     l.count.load(Ordering::Relaxed)
 }
 
-fn listen_to_left_joint_commands(uri: &str) -> Listener {
-    let rt = tokio::runtime::Builder::new_multi_thread()
-        .worker_threads(1)
-        .enable_all()
-        .build()
-        .unwrap();
-    let (nh, mut sub) = rt.block_on(async {
-        let nh = roslibrust::ros1::NodeHandle::new(uri, &unique("/baxter_test_pick_listener"))
-            .await
-            .unwrap();
-        let sub = nh
-            .subscribe::<JointCommand>("/robot/limb/left/joint_command", 100)
-            .await
-            .unwrap();
-        (nh, sub)
-    });
+fn listen(uri: &str) -> Listener {
     let count = Arc::new(AtomicUsize::new(0));
     let c = count.clone();
-    let task = rt.spawn(async move {
-        let _nh = nh;
-        while let Some(Ok(_)) = sub.next().await {
-            c.fetch_add(1, Ordering::Relaxed);
-        }
+    let listener = listen_to_left_joint_commands(uri, "/baxter_test_pick_listener", move |_| {
+        c.fetch_add(1, Ordering::Relaxed);
     });
     Listener {
         count,
-        _task: task,
-        _runtime: rt,
+        _listener: listener,
     }
 }
 
@@ -171,23 +145,9 @@ fn ros_pick_from_tf_against_the_stand_in_places_within_1_cm() {
     }
     assert!((j["table_z"].as_f64().unwrap() - TABLE_Z).abs() < 1e-9);
 
-    let names: Vec<&str> = j["waypoints"]
-        .as_array()
-        .unwrap()
-        .iter()
-        .map(|w| w["name"].as_str().unwrap())
-        .collect();
-    let tail = [
-        "overhead",
-        "pre_grasp",
-        "grasp",
-        "lift",
-        "over",
-        "place",
-        "retreat",
-    ];
+    let names = waypoint_names(&j);
     assert!(names.len() >= 7, "{names:?}");
-    assert_eq!(&names[names.len() - 7..], tail);
+    assert_eq!(&names[names.len() - 7..], PICK_WAYPOINTS);
     let wp = |n: &str| {
         let w = j["waypoints"]
             .as_array()
@@ -271,7 +231,7 @@ fn ros_missing_frame_and_lost_stand_in_are_typed_errors() {
     );
 
     // The stand-in dies mid-sequence: a typed robot error, the arm stopped, no panic.
-    let listener = listen_to_left_joint_commands(&uri);
+    let listener = listen(&uri);
     let out = tmp("ros_lost.json");
     let mut pick = Command::new(BIN)
         .args(pick_args(&uri, &obj, "ros_cyl_lost", &out))

@@ -25,6 +25,42 @@ pub struct Run {
     pub stderr: String,
 }
 
+impl Run {
+    /// Asserts that the run exited with `code` and that its stderr says each of `says`.
+    #[track_caller]
+    pub fn assert_exit(&self, code: i32, says: &[&str]) {
+        assert_eq!(self.code, code, "{}", self.stderr);
+        for needle in says {
+            assert!(
+                self.stderr.contains(needle),
+                "no {needle:?} in: {}",
+                self.stderr
+            );
+        }
+    }
+}
+
+/// The waypoints a successful `pick` ends with, in order.
+pub const PICK_WAYPOINTS: [&str; 7] = [
+    "overhead",
+    "pre_grasp",
+    "grasp",
+    "lift",
+    "over",
+    "place",
+    "retreat",
+];
+
+/// The waypoint names of a `pick --json` report.
+pub fn waypoint_names(report: &serde_json::Value) -> Vec<&str> {
+    report["waypoints"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|w| w["name"].as_str().unwrap())
+        .collect()
+}
+
 /// Runs `baxter-grasp` with `args`.
 pub fn run(args: &[&str]) -> Run {
     let out = Command::new(BIN)

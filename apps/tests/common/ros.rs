@@ -54,3 +54,96 @@ impl Drop for Node {
 pub fn unique(name: &str) -> String {
     format!("{name}_{}", std::process::id())
 }
+
+/// The `pick --backend ros` timeout flags for a busy 2-core machine (the defaults are for the
+/// robot's own computer; see [`busy_options`]).
+pub const BUSY_TIMEOUT_ARGS: [&str; 6] = [
+    "--ros-startup-timeout",
+    "30",
+    "--ros-max-state-age",
+    "0.5",
+    "--ros-connection-timeout",
+    "2",
+];
+
+/// Backend options for node `name` (made [`unique`]) with the timeouts of a busy machine.
+#[cfg(feature = "ros")]
+pub fn busy_options(uri: &str, name: &str) -> baxter_driver::ros::RosOptions {
+    let mut o = baxter_driver::ros::RosOptions::new(uri);
+    o.node_name = unique(name);
+    // Registering ~25 topics with Debian's (Python) master takes seconds on a busy 2-core
+    // machine; the defaults are for a robot's dedicated computer.
+    o.startup_timeout_s = 15.0;
+    // States published at 100 Hz arrive with pauses of up to ~1 s when the 2 cores are shared
+    // with compilers; the robot's defaults (0.1 s, 1 s) are for its dedicated computer and
+    // are unit-tested in baxter-driver. The killed stand-in is still reported within 2 s.
+    o.max_state_age_s = 0.5;
+    o.connection_timeout_s = 2.0;
+    o
+}
+
+/// Connects with `o`, retrying for 30 s: the stand-in needs a moment to register.
+#[cfg(feature = "ros")]
+pub fn connect(o: baxter_driver::ros::RosOptions) -> baxter_driver::ros::RosBaxter {
+    let t0 = std::time::Instant::now();
+    loop {
+        match baxter_driver::ros::RosBaxter::connect(o.clone()) {
+            Ok(r) => return r,
+            Err(e) if t0.elapsed() < Duration::from_secs(30) => {
+                eprintln!("waiting for the stand-in: {e}");
+            }
+            Err(e) => panic!("could not connect to the stand-in: {e}"),
+        }
+    }
+}
+
+/// A subscriber of our own (node `name`, made [`unique`]) to the left arm's joint commands,
+/// calling `on` with each; it listens until [`CommandListener::stop`] or until dropped.
+#[cfg(feature = "ros")]
+pub fn listen_to_left_joint_commands(
+    uri: &str,
+    name: &str,
+    mut on: impl FnMut(baxter_driver::ros::msgs::baxter_core_msgs::JointCommand) + Send + 'static,
+) -> CommandListener {
+    use baxter_driver::ros::msgs::baxter_core_msgs::JointCommand;
+    let runtime = tokio::runtime::Builder::new_multi_thread()
+        .worker_threads(1)
+        .enable_all()
+        .build()
+        .unwrap();
+    let (nh, mut sub) = runtime.block_on(async {
+        let nh = roslibrust::ros1::NodeHandle::new(uri, &unique(name))
+            .await
+            .unwrap();
+        let sub = nh
+            .subscribe::<JointCommand>("/robot/limb/left/joint_command", 100)
+            .await
+            .unwrap();
+        (nh, sub)
+    });
+    let task = runtime.spawn(async move {
+        let _nh = nh;
+        while let Some(Ok(m)) = sub.next().await {
+            on(m);
+        }
+    });
+    CommandListener {
+        task,
+        _runtime: runtime,
+    }
+}
+
+/// See [`listen_to_left_joint_commands`].
+#[cfg(feature = "ros")]
+pub struct CommandListener {
+    task: tokio::task::JoinHandle<()>,
+    _runtime: tokio::runtime::Runtime,
+}
+
+#[cfg(feature = "ros")]
+impl CommandListener {
+    /// Stops listening (cancels the task; a callback already running finishes).
+    pub fn stop(&self) {
+        self.task.abort();
+    }
+}
