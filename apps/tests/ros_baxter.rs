@@ -215,14 +215,12 @@ fn ros_killed_stand_in_is_a_typed_error_within_2_s() {
     assert!(t0.elapsed() < Duration::from_secs(2));
 }
 
-#[test]
-fn ros_interop_with_rospy() {
-    let Some((uri, _serial)) = master() else {
-        return;
-    };
+/// Debian's Python when it can run `imports`; otherwise a note that `test` is skipped (a
+/// failure under `BAXTER_ROS_REQUIRED=1`).
+fn rospy_or_skip(imports: &str, test: &str) -> Option<&'static str> {
     let python = "/usr/bin/python3";
     let has_rospy = Command::new(python)
-        .args(["-c", "import rospy, sensor_msgs.msg"])
+        .args(["-c", imports])
         .status()
         .is_ok_and(|s| s.success());
     if !has_rospy {
@@ -230,9 +228,20 @@ fn ros_interop_with_rospy() {
             !required(),
             "BAXTER_ROS_REQUIRED=1 but {python} cannot import rospy"
         );
-        eprintln!("note: skipping the rospy test: {python} cannot import rospy");
-        return;
+        eprintln!("note: skipping {test}: {python} cannot import rospy");
+        return None;
     }
+    Some(python)
+}
+
+#[test]
+fn ros_interop_with_rospy() {
+    let Some((uri, _serial)) = master() else {
+        return;
+    };
+    let Some(python) = rospy_or_skip("import rospy, sensor_msgs.msg", "the rospy test") else {
+        return;
+    };
     let script = concat!(env!("CARGO_MANIFEST_DIR"), "/../scripts/ros_interop.py");
     let command = [0.11, -0.52, 0.03, 0.84, -0.05, 1.16, 0.07];
     let arg: Vec<String> = command.iter().map(|v| format!("{v:?}")).collect();
@@ -385,4 +394,210 @@ fn ros_lost_master_is_reported_and_the_link_returns_with_it() {
     let q = robot.joint_state(Arm::Left).unwrap().positions;
     assert_eq!(q.len(), 7);
     let _ = std::fs::remove_dir_all(&logs);
+}
+
+/// A rospy listener on the left arm's `joint_command`: one line `t mode q0,...,q6` per
+/// message (`t` from Python's monotonic clock, `q` in `repr`, so exact), after `READY`, until
+/// its stdin closes; then it unregisters (a killed node stays registered, and the master keeps
+/// calling it).
+const RATE_LISTENER: &str = r#"
+import struct, sys, time
+import rospy
+from rospy.msg import AnyMsg
+
+def on(msg):
+    buf = msg._buff
+    (mode,) = struct.unpack_from("<i", buf, 0)
+    (n,) = struct.unpack_from("<I", buf, 4)
+    q = struct.unpack_from("<%dd" % n, buf, 8)
+    sys.stdout.write("%.6f %d %s\n" % (time.monotonic(), mode, ",".join(repr(v) for v in q)))
+    sys.stdout.flush()
+
+rospy.init_node("baxter_rate_listener", anonymous=True, disable_signals=True)
+rospy.Subscriber("/robot/limb/left/joint_command", AnyMsg, on, queue_size=1000)
+print("READY", flush=True)
+sys.stdin.read()
+rospy.signal_shutdown("stdin closed")
+"#;
+
+/// One joint command as the rospy listener saw it: receive time (s), mode and target.
+#[derive(Debug, Clone, PartialEq)]
+struct Seen {
+    t: f64,
+    mode: i32,
+    q: Vec<f64>,
+}
+
+/// Commands per second over `seen` (first to last receive time).
+fn rate(seen: &[Seen]) -> f64 {
+    let span = seen[seen.len() - 1].t - seen[0].t;
+    (seen.len() - 1) as f64 / span
+}
+
+#[test]
+fn ros_trajectory_samples_go_out_once_and_the_hold_streams_after() {
+    let Some((uri, _serial)) = master() else {
+        return;
+    };
+    let Some(python) = rospy_or_skip("import rospy", "the command-rate test") else {
+        return;
+    };
+    // rospy first: its start-up takes the CPU for a while, which would age the stand-in's
+    // joint states past the backend's limit on a busy machine.
+    let mut listener = Node(
+        Command::new(python)
+            .args(["-c", RATE_LISTENER])
+            .env("ROS_MASTER_URI", &uri)
+            .stdin(Stdio::piped())
+            .stdout(Stdio::piped())
+            .spawn()
+            .expect("the rospy listener starts"),
+    );
+    let seen: Arc<Mutex<Vec<Seen>>> = Arc::default();
+    let (ready_tx, ready) = std::sync::mpsc::channel::<()>();
+    {
+        let stdout = listener.0.stdout.take().unwrap();
+        let seen = seen.clone();
+        std::thread::spawn(move || {
+            for l in BufReader::new(stdout).lines().map_while(Result::ok) {
+                let mut parts = l.split(' ');
+                let (Some(t), Some(mode), Some(q)) = (parts.next(), parts.next(), parts.next())
+                else {
+                    let _ = ready_tx.send(());
+                    continue;
+                };
+                seen.lock().unwrap().push(Seen {
+                    t: t.parse().unwrap(),
+                    mode: mode.parse().unwrap(),
+                    q: q.split(',').map(|v| v.parse().unwrap()).collect(),
+                });
+            }
+        });
+    }
+    ready
+        .recv_timeout(Duration::from_secs(30))
+        .expect("the rospy listener is up");
+    let _sim = spawn_sim(&uri, "/baxter_sim_rate");
+    let mut robot = connect(&uri, "/baxter_test_rate");
+    robot.enable().unwrap();
+
+    // Hold the arm where it is until rospy has connected and sees the hold stream.
+    let q0 = robot.joint_state(Arm::Left).unwrap().positions;
+    robot
+        .command_joint_positions(Arm::Left, q0.as_slice())
+        .unwrap();
+    let t0 = Instant::now();
+    while seen.lock().unwrap().len() < 20 {
+        assert!(
+            t0.elapsed() < Duration::from_secs(20),
+            "rospy saw no held command within 20 s"
+        );
+        robot.wait(0.05).unwrap();
+    }
+
+    let target = [0.2, -0.3, 0.1, 0.9, -0.1, 1.0, 0.3];
+    let traj = trajectory(&mut robot, &target, 0.5);
+    assert!(traj.duration_s() > 1.0, "{} s", traj.duration_s());
+    assert!(
+        traj.points
+            .windows(2)
+            .all(|w| w[0].positions != w[1].positions),
+        "every sample differs from the one before, so a repeat is a republished sample"
+    );
+    let before = seen.lock().unwrap().len();
+    robot
+        .follow_trajectory(Arm::Left, &traj, HALF_DEGREE, 5.0)
+        .unwrap();
+    // The trajectory's last sample stays in force: the hold stream keeps publishing it (for
+    // 2 s, so that a scheduling pause of a busy machine does not decide the measured rate).
+    robot.wait(2.0).unwrap();
+    robot.stop().unwrap();
+    // Nothing is published after the stop: let rospy drain what it has received.
+    std::thread::sleep(Duration::from_millis(500));
+    drop(listener.0.stdin.take());
+    let t0 = Instant::now();
+    while listener.0.try_wait().unwrap().is_none() && t0.elapsed() < Duration::from_secs(5) {
+        std::thread::sleep(Duration::from_millis(50));
+    }
+    drop(listener);
+    let seen = seen.lock().unwrap()[before..].to_vec();
+    assert!(seen.iter().all(|m| m.mode == JointCommand::POSITION_MODE));
+
+    // The trajectory: from the first command that is not the held start to the first that is
+    // the final target.
+    let held = q0.as_slice();
+    let start = seen
+        .iter()
+        .position(|m| m.q != held)
+        .expect("the trajectory went out");
+    let last = traj.points[traj.points.len() - 1].positions.as_slice();
+    let end = start
+        + seen[start..]
+            .iter()
+            .position(|m| m.q == last)
+            .expect("the final target went out");
+    let moving = &seen[start..end];
+    let hold = &seen[end..];
+    let repeats: Vec<f64> = moving
+        .windows(2)
+        .filter(|w| w[0].q == w[1].q)
+        .map(|w| 1e3 * (w[1].t - w[0].t))
+        .collect();
+    let (moving_rate, hold_rate) = (rate(moving), rate(hold));
+    let mut hold_gaps: Vec<f64> = hold.windows(2).map(|w| 1e3 * (w[1].t - w[0].t)).collect();
+    hold_gaps.sort_by(f64::total_cmp);
+    let (median_hold_gap, longest_hold_gap) = (
+        hold_gaps[hold_gaps.len() / 2],
+        hold_gaps[hold_gaps.len() - 1],
+    );
+    eprintln!(
+        "{} samples; rospy saw {} commands during the trajectory ({moving_rate:.1}/s, {} \
+         repeats, gaps {repeats:.1?} ms), then {} holds ({hold_rate:.1}/s, gaps: median \
+         {median_hold_gap:.1} ms, longest {longest_hold_gap:.1} ms) over {:.2} s",
+        traj.points.len(),
+        moving.len(),
+        repeats.len(),
+        hold.len(),
+        hold[hold.len() - 1].t - hold[0].t
+    );
+    // Each sample once (the first is the held start, the last the final target); roslibrust
+    // drops the oldest queued messages of a publisher whose writer falls 10 behind, which a
+    // paused process can cause.
+    assert!(
+        moving.len() * 10 >= traj.points.len() * 9 && moving.len() < traj.points.len() * 21 / 20,
+        "{} commands for {} samples",
+        moving.len(),
+        traj.points.len()
+    );
+    assert!(
+        (80.0..=130.0).contains(&moving_rate),
+        "{moving_rate:.1} commands/s during the trajectory; expected ~100 (one per sample)"
+    );
+    // A streamer that republishes the target on every tick repeats nearly every sample, 0-10
+    // ms after it. A hold is due only once a sample is over 15 ms late, which a paused test
+    // process on a busy machine can cause (and a delayed tick can then put two holds back to
+    // back): a few repeats are tolerated.
+    let close = repeats.iter().filter(|&&gap_ms| gap_ms < 5.0).count();
+    assert!(
+        repeats.len() * 20 <= traj.points.len() && close * 50 <= traj.points.len(),
+        "{} of {} samples went out twice, {close} within 5 ms (gaps {repeats:.1?} ms)",
+        repeats.len(),
+        traj.points.len()
+    );
+    assert!(
+        hold.iter().all(|m| m.q == last),
+        "only the final target is held"
+    );
+    assert!(
+        hold[hold.len() - 1].t - hold[0].t > 1.5,
+        "the hold stream stopped early"
+    );
+    // The stream's period, from the typical gap: a busy 2-core machine pauses the process
+    // for 100-250 ms at times, which lowers the mean rate (to 60-80/s in such runs) but not
+    // the period the holds keep between pauses.
+    assert!(
+        (8.0..=12.0).contains(&median_hold_gap) && hold_rate > 50.0,
+        "holds after the trajectory at {hold_rate:.1}/s, median gap {median_hold_gap:.1} ms; \
+         expected the 100 Hz stream"
+    );
 }

@@ -40,9 +40,11 @@ pub struct RosOptions {
     /// How long a gripper command may take to be acknowledged (s, default 2).
     pub gripper_ack_timeout_s: f64,
     /// The robot stops an arm whose commands are older than this; published latched on
-    /// `joint_command_timeout` (s, default 0.2).
+    /// `joint_command_timeout` (s, default 0.2). Must exceed [`RosOptions::hold_gap_s`].
     pub command_timeout_s: f64,
-    /// Joint command streaming rate (Hz, default 100).
+    /// Joint command streaming rate (Hz, default 100): the rate at which the last target is
+    /// held (republished) once no new command has been published for
+    /// [`RosOptions::hold_after_s`].
     pub stream_rate_hz: f64,
 }
 
@@ -86,7 +88,32 @@ impl RosOptions {
                 )));
             }
         }
+        if self.command_timeout_s <= self.hold_gap_s() {
+            return Err(RobotError::InvalidCommand(format!(
+                "option command_timeout_s ({} s) must exceed the longest gap between joint \
+                 commands, 2.5 periods of stream_rate_hz ({} s), or the robot would stop the \
+                 arm between them",
+                self.command_timeout_s,
+                self.hold_gap_s()
+            )));
+        }
         Ok(())
+    }
+
+    /// How long after the last published command the streamer starts holding it (s): 1.5
+    /// periods of [`RosOptions::stream_rate_hz`].
+    ///
+    /// A trajectory's samples arrive at about the stream rate, some a little late (sleep and
+    /// scheduling jitter): holding after exactly one period would put a repeat of the previous
+    /// sample just before many of them.
+    pub fn hold_after_s(&self) -> f64 {
+        1.5 / self.stream_rate_hz
+    }
+
+    /// The longest the robot goes without a joint command while one is in force (s):
+    /// [`RosOptions::hold_after_s`] plus the streamer's period, since holds start on its tick.
+    pub fn hold_gap_s(&self) -> f64 {
+        self.hold_after_s() + 1.0 / self.stream_rate_hz
     }
 }
 
@@ -156,8 +183,12 @@ struct Shared {
     tf: TfTree,
     /// The last `/tf` transform refused, for error messages.
     tf_refused: Option<String>,
-    /// Targets streamed at the stream rate, per arm.
+    /// The target in force, per arm: held at the stream rate when no new one comes.
     commands: [Option<Vec<f64>>; 2],
+    /// When [`RosBaxter::command_joint_positions`] last published each arm's target: the
+    /// streamer holds it only once that is [`RosOptions::hold_after_s`] old, so a trajectory's
+    /// samples go out once each instead of once more by the streamer.
+    commanded_at: [Option<Instant>; 2],
     /// A fault seen by the streamer: reported by the next call, cleared by enable/reset.
     fault: Option<RobotError>,
     link: Option<Arc<Link>>,
@@ -170,6 +201,9 @@ struct Link {
     /// Keeps the node (and so every registration) alive.
     node: NodeHandle,
     joint_command: [Publisher<bcm::JointCommand>; 2],
+    /// Held while publishing on `joint_command` and updating the arm's target: a hold of the
+    /// old target decided just before a new command must not go out after it.
+    command_order: [tokio::sync::Mutex<()>; 2],
     command_timeout: [Publisher<std_msgs::Float64>; 2],
     speed_ratio: [Publisher<std_msgs::Float64>; 2],
     enable: Publisher<std_msgs::Bool>,
@@ -305,10 +339,13 @@ fn lock(s: &Mutex<Shared>) -> MutexGuard<'_, Shared> {
 /// [`crate::ros`]), with a supervisor that reconnects when the master returns.
 ///
 /// Joint commands are checked against the model's limits before anything is published, refused
-/// when the joint states are older than [`RosOptions::max_state_age_s`], and streamed in
-/// POSITION_MODE at [`RosOptions::stream_rate_hz`] until the next command or a stop. Streaming
-/// stops, and the next call reports it, when `/robot/state` shows a stop or an error, or when
-/// the joint states go stale.
+/// when the joint states are older than [`RosOptions::max_state_age_s`], and published in
+/// POSITION_MODE once each; a target not followed by another within
+/// [`RosOptions::hold_after_s`] is held (republished) at [`RosOptions::stream_rate_hz`] until
+/// the next command or a stop, so a trajectory streamed at that rate goes out once per sample
+/// and the robot's command timeout never stops a held arm. Streaming stops, and the next call
+/// reports it, when `/robot/state` shows a stop or an error, or when the joint states go stale
+/// (checked at the stream rate while any target is in force, trajectories included).
 pub struct RosBaxter {
     model: BaxterModel,
     options: RosOptions,
@@ -430,6 +467,7 @@ async fn connect_link(options: &RosOptions, shared: &Arc<Mutex<Shared>>) -> Resu
             adv!(bcm::JointCommand, topics::joint_command(Arm::Left), false),
             adv!(bcm::JointCommand, topics::joint_command(Arm::Right), false),
         ],
+        command_order: [tokio::sync::Mutex::new(()), tokio::sync::Mutex::new(())],
         command_timeout: [
             adv!(
                 std_msgs::Float64,
@@ -549,15 +587,23 @@ async fn supervise(options: RosOptions, shared: Arc<Mutex<Shared>>) {
     }
 }
 
-/// Publishes the current targets at the stream rate; stops on a stop, an error or stale states.
+/// Whether the streamer should republish a target commanded at `commanded_at` (`None`: never
+/// published by a command) at `now`.
+fn hold_due(commanded_at: Option<Instant>, now: Instant, hold_after: Duration) -> bool {
+    commanded_at.is_none_or(|t| now.saturating_duration_since(t) >= hold_after)
+}
+
+/// Checks, at the stream rate, the robot state and joint states while a target is in force
+/// (and stops streaming on a stop, an error or stale states); holds each arm's target, i.e.
+/// republishes it, when no new command has been published for [`RosOptions::hold_after_s`].
 async fn stream(options: RosOptions, shared: Arc<Mutex<Shared>>) {
     let mut tick = tokio::time::interval(Duration::from_secs_f64(1.0 / options.stream_rate_hz));
     tick.set_missed_tick_behavior(tokio::time::MissedTickBehavior::Delay);
     let max_age = Duration::from_secs_f64(options.max_state_age_s);
+    let hold_after = Duration::from_secs_f64(options.hold_after_s());
     loop {
         tick.tick().await;
-        let mut out = Vec::new();
-        {
+        let link = {
             let mut s = lock(&shared);
             if s.commands.iter().all(Option::is_none) {
                 continue;
@@ -590,15 +636,37 @@ async fn stream(options: RosOptions, shared: Arc<Mutex<Shared>>) {
                 continue;
             }
             let Some(link) = s.link.clone() else { continue };
-            for arm in Arm::BOTH {
-                if let Some(q) = &s.commands[idx(arm)] {
-                    out.push((link.clone(), arm, joint_command_msg(arm, q)));
+            link
+        };
+        for arm in Arm::BOTH {
+            let i = idx(arm);
+            let _order = link.command_order[i].lock().await;
+            // Decided under the order lock, so a command published meanwhile is seen here.
+            let msg = {
+                let s = lock(&shared);
+                match &s.commands[i] {
+                    Some(q) if hold_due(s.commanded_at[i], Instant::now(), hold_after) => {
+                        joint_command_msg(arm, q)
+                    }
+                    _ => continue,
                 }
-            }
+            };
+            let _ = link.joint_command[i].publish(&msg).await;
         }
-        for (link, arm, msg) in out {
-            let _ = link.joint_command[idx(arm)].publish(&msg).await;
-        }
+    }
+}
+
+/// Publishes `msg`, a [`RobotError::LostConnection`] when that fails or takes over `wait`.
+async fn publish_within<T: RosMessageType>(
+    publisher: &Publisher<T>,
+    msg: &T,
+    wait: Duration,
+) -> Result<(), RobotError> {
+    let what = T::DESCRIPTION.ros_type_name;
+    match tokio::time::timeout(wait, publisher.publish(msg)).await {
+        Ok(Ok(())) => Ok(()),
+        Ok(Err(e)) => Err(lost(format!("publishing {what}: {e}"))),
+        Err(_) => Err(lost(format!("publishing {what} timed out"))),
     }
 }
 
@@ -737,15 +805,9 @@ impl RosBaxter {
         msg: &T,
     ) -> Result<(), RobotError> {
         let link = self.link()?;
-        let what = T::DESCRIPTION.ros_type_name;
         let wait = Duration::from_secs_f64(self.options.connection_timeout_s);
-        self.runtime.block_on(async {
-            match tokio::time::timeout(wait, pick(&link).publish(msg)).await {
-                Ok(Ok(())) => Ok(()),
-                Ok(Err(e)) => Err(lost(format!("publishing {what}: {e}"))),
-                Err(_) => Err(lost(format!("publishing {what} timed out"))),
-            }
-        })
+        self.runtime
+            .block_on(publish_within(pick(&link), msg, wait))
     }
 
     fn assembly(&self) -> Result<bcm::AssemblyState, RobotError> {
@@ -1121,7 +1183,8 @@ impl Robot for RosBaxter {
     }
 
     /// Checks `q` (finite, within limits), the robot state and the joint states' age before
-    /// anything is published; then streams `q` until the next command.
+    /// anything is published; then publishes `q` once, and the streamer holds it (from
+    /// [`RosOptions::hold_after_s`] on, at the stream rate) until the next command.
     fn command_joint_positions(&mut self, arm: Arm, q: &[f64]) -> Result<(), RobotError> {
         self.take_fault()?;
         check_command(&self.model, arm, q)?;
@@ -1138,10 +1201,18 @@ impl Robot for RosBaxter {
             });
         }
         fresh_enough_to_move(&lock(&self.shared), arm, self.options.max_state_age_s)?;
+        let link = self.link()?;
+        let i = idx(arm);
         let msg = joint_command_msg(arm, q);
-        self.publish(|l| &l.joint_command[idx(arm)], &msg)?;
-        lock(&self.shared).commands[idx(arm)] = Some(q.to_vec());
-        Ok(())
+        let wait = Duration::from_secs_f64(self.options.connection_timeout_s);
+        self.runtime.block_on(async {
+            let _order = link.command_order[i].lock().await;
+            publish_within(&link.joint_command[i], &msg, wait).await?;
+            let mut s = lock(&self.shared);
+            s.commands[i] = Some(q.to_vec());
+            s.commanded_at[i] = Some(Instant::now());
+            Ok(())
+        })
     }
 
     /// Sleeps while the streamer keeps the commands in force; returns early with the fault
@@ -1284,6 +1355,35 @@ mod tests {
             RosBaxter::connect(o),
             Err(RobotError::InvalidCommand(_))
         ));
+        // A command timeout the holds cannot beat (2.5 periods of 100 Hz is 25 ms).
+        let mut o = RosOptions::new("http://127.0.0.1:1");
+        o.command_timeout_s = 0.02;
+        let r = RosBaxter::connect(o);
+        assert!(
+            matches!(&r, Err(RobotError::InvalidCommand(m)) if m.contains("command_timeout_s")),
+            "{r:?}"
+        );
+    }
+
+    #[test]
+    fn a_target_is_held_from_1_5_stream_periods_after_its_command() {
+        let o = RosOptions::new("http://127.0.0.1:11311");
+        assert!((o.hold_after_s() - 0.015).abs() < 1e-12);
+        assert!((o.hold_gap_s() - 0.025).abs() < 1e-12);
+        assert!(o.hold_gap_s() < o.command_timeout_s);
+        let hold_after = Duration::from_secs_f64(o.hold_after_s());
+        let t = Instant::now();
+        let ms = |m: u64| t + Duration::from_millis(m);
+        // A trajectory's next sample, on time (10 ms) or late (14 ms): no hold before it.
+        assert!(!hold_due(Some(t), ms(10), hold_after));
+        assert!(!hold_due(Some(t), ms(14), hold_after));
+        // No new command: held on every tick from then on.
+        assert!(hold_due(Some(t), ms(15), hold_after));
+        assert!(hold_due(Some(t), ms(25), hold_after));
+        assert!(hold_due(Some(t), ms(1000), hold_after));
+        assert!(hold_due(None, t, hold_after));
+        // A clock read before the command (the streamer's tick) is not a hold.
+        assert!(!hold_due(Some(ms(5)), t, hold_after));
     }
 
     #[test]
