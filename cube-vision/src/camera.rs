@@ -270,6 +270,21 @@ impl Camera {
         })
     }
 
+    /// The camera in the layout of the JSON camera file: the inverse of
+    /// [`Camera::from_file_fields`] (`K` and `X_WC` row-major, `D` as `(k1, k2, p1, p2, k3)`).
+    pub fn to_file_fields(&self) -> CameraFile {
+        let k = &self.intrinsics;
+        let d = &self.distortion;
+        let m = self.X_WC.to_homogeneous();
+        CameraFile {
+            width: self.width,
+            height: self.height,
+            K: vec![k.fx, k.skew, k.cx, 0.0, k.fy, k.cy, 0.0, 0.0, 1.0],
+            D: vec![d.k1, d.k2, d.p1, d.p2, d.k3],
+            X_WC: (0..16).map(|i| m[(i / 4, i % 4)]).collect(),
+        }
+    }
+
     /// Builds a camera from `K` (9, row-major), `D` (5) and `X_WC` (16, row-major) as they appear
     /// in the JSON camera file. `K` must have bottom row `0 0 1` and `K[1][0] = 0`; `X_WC` must be
     /// rigid to 1e-6 (it is then re-orthonormalised).

@@ -21,6 +21,16 @@ fn file() -> CameraFile {
 }
 
 #[test]
+fn file_fields_round_trip() {
+    let cam = Camera::from_file_fields(&file()).unwrap();
+    assert_eq!(cam.to_file_fields(), file());
+    assert_eq!(
+        Camera::from_file_fields(&cam.to_file_fields()).unwrap(),
+        cam
+    );
+}
+
+#[test]
 fn from_file_fields_projects_the_origin_to_the_principal_point() {
     let cam = Camera::from_file_fields(&file()).unwrap();
     assert_eq!((cam.width(), cam.height()), (1280, 800));
