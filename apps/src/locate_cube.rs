@@ -6,7 +6,7 @@
 
 use crate::error::AppError;
 use cube_vision::{
-    Camera, CameraFile, ColorTarget, CubeEstimate, LocateConfig, LocateDebug, LocateError, Method,
+    Camera, ColorTarget, CubeEstimate, LocateConfig, LocateDebug, LocateError, Method,
 };
 use std::path::PathBuf;
 use std::time::Instant;
@@ -59,31 +59,24 @@ pub struct Args {
     /// Write a picture of the mask, edges, corners and reprojected cube to this PNG.
     #[arg(long)]
     debug_png: Option<PathBuf>,
-    /// Write the result as JSON to this file, or to standard output with `-`.
-    #[arg(long)]
-    json: Option<String>,
+    #[command(flatten)]
+    output: crate::cli::OutputArgs,
 }
 
 fn load_camera(path: &PathBuf) -> Result<Camera, AppError> {
     let text = std::fs::read_to_string(path).map_err(|e| {
         AppError::BadInput(format!("cannot read camera file {}: {e}", path.display()))
     })?;
-    let file: CameraFile = serde_json::from_str(&text).map_err(|e| {
-        AppError::BadInput(format!(
-            "camera file {} is not valid (expected JSON with width, height, K[9], D[5], X_WC[16]): {e}",
-            path.display()
-        ))
-    })?;
-    Camera::from_file_fields(&file)
+    crate::inputs::camera(&text)
         .map_err(|e| AppError::BadInput(format!("camera file {}: {e}", path.display())))
 }
 
 fn result_json(
     result: &Result<CubeEstimate, LocateError>,
     method: Method,
-    timing_ms: f64,
+    timing_ms: Option<f64>,
 ) -> serde_json::Value {
-    match result {
+    let mut json = match result {
         Ok(e) => serde_json::json!({
             "found": true,
             "position_W": [e.p_WCube.x, e.p_WCube.y, e.p_WCube.z],
@@ -92,15 +85,17 @@ fn result_json(
             "residual_px": e.residual_px,
             "edge_length_m": e.edge_length_m,
             "method": method.name(),
-            "timing_ms": timing_ms,
         }),
         Err(err) => serde_json::json!({
             "found": false,
             "error": err.to_string(),
             "method": method.name(),
-            "timing_ms": timing_ms,
         }),
+    };
+    if let Some(ms) = timing_ms {
+        json["timing_ms"] = serde_json::json!(ms);
     }
+    json
 }
 
 /// Runs the subcommand.
@@ -142,21 +137,13 @@ pub fn run(args: Args) -> Result<(), AppError> {
         pic.save(path)
             .map_err(|e| AppError::Failure(format!("cannot write {}: {e}", path.display())))?;
     }
-    if let Some(out) = &args.json {
-        let text = serde_json::to_string_pretty(&result_json(&result, config.method, timing_ms))
-            .map_err(|e| AppError::Failure(format!("cannot encode JSON: {e}")))?;
-        if out == "-" {
-            println!("{text}");
-        } else {
-            std::fs::write(out, text + "\n")
-                .map_err(|e| AppError::Failure(format!("cannot write {out}: {e}")))?;
-        }
-    }
+    let timing = (!args.output.no_timing).then_some(timing_ms);
+    args.output
+        .write_json(&result_json(&result, config.method, timing))?;
     match result {
         Ok(e) => {
-            if args.json.as_deref() != Some("-") {
-                println!(
-                    "cube at p_W = [{:.4}, {:.4}, {:.4}] m, yaw {:.2} deg, residual {:.2} px, edge {:.1} mm ({}, {:.1} ms)",
+            args.output.summary(&format!(
+                    "cube at p_W = [{:.4}, {:.4}, {:.4}] m, yaw {:.2} deg, residual {:.2} px, edge {:.1} mm ({}, {:.1} ms)\n",
                     e.p_WCube.x,
                     e.p_WCube.y,
                     e.p_WCube.z,
@@ -165,8 +152,7 @@ pub fn run(args: Args) -> Result<(), AppError> {
                     e.edge_length_m * 1e3,
                     config.method.name(),
                     timing_ms
-                );
-            }
+                ));
             Ok(())
         }
         Err(LocateError::BadInput(m)) => Err(AppError::BadInput(m)),

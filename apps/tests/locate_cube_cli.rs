@@ -3,6 +3,9 @@
 
 #![allow(non_snake_case)]
 
+mod common;
+
+use common::camera_json;
 use cube_vision::render::{self, ViewSpec};
 use std::path::PathBuf;
 use std::process::Command;
@@ -15,23 +18,6 @@ fn tmp_dir(name: &str) -> PathBuf {
     let d = std::env::temp_dir().join(format!("locate_cube_cli_{name}_{}", std::process::id()));
     std::fs::create_dir_all(&d).unwrap();
     d
-}
-
-fn camera_json(cam: &cube_vision::Camera) -> String {
-    let k = cam.intrinsics();
-    let d = cam.distortion();
-    let m = cam.X_WC().to_homogeneous();
-    let x: Vec<f64> = (0..4)
-        .flat_map(|r| (0..4).map(move |c| m[(r, c)]))
-        .collect();
-    serde_json::json!({
-        "width": cam.width(),
-        "height": cam.height(),
-        "K": [k.fx, k.skew, k.cx, 0.0, k.fy, k.cy, 0.0, 0.0, 1.0],
-        "D": [d.k1, d.k2, d.p1, d.p2, d.k3],
-        "X_WC": x,
-    })
-    .to_string()
 }
 
 fn scene_files(
@@ -112,6 +98,27 @@ fn locates_the_cube_and_writes_json_and_debug_png() {
     assert_eq!(v["method"], "course");
     assert_eq!(v["found"], true);
     assert!(String::from_utf8_lossy(&out.stdout).contains("cube at p_W"));
+
+    // --quiet and --no-timing as in every subcommand: no summary, a JSON without timing.
+    let out = Command::new(bin())
+        .args(["locate-cube", "--quiet", "--no-timing", "--image"])
+        .arg(&img)
+        .arg("--camera")
+        .arg(&cam)
+        .arg("--json")
+        .arg(&json_path)
+        .output()
+        .unwrap();
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    assert!(out.stdout.is_empty() && out.stderr.is_empty());
+    let v: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(&json_path).unwrap()).unwrap();
+    assert_eq!(v["found"], true);
+    assert!(v.get("timing_ms").is_none(), "{v}");
     std::fs::remove_dir_all(dir).ok();
 }
 

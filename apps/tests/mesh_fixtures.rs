@@ -58,8 +58,8 @@ fn every_fixture_loads_or_is_refused_with_a_typed_reason() {
             ),
         }
     }
-    // 3 course, 2 YCB, 8 trimesh meshes.
-    assert_eq!(meshes, 13);
+    // 3 course, 2 YCB, 8 trimesh meshes, 100 random objects.
+    assert_eq!(meshes, 113);
 }
 
 #[test]

@@ -62,8 +62,10 @@ fn check_plan(mesh_path: &Path, scale: f64, json: &Value) -> usize {
     gparams.opening_max = f(&gp["opening_max"]);
     gparams.stroke = f(&gp["stroke"]);
     let gripper = ParallelGripper::new(gparams).unwrap();
+    let min_height = f(&params["min_height"]);
+    let clearance = f(&params["table_clearance"]);
     let checks = Checks::complete(&object)
-        .with_table(TablePlane::Height(table))
+        .with_table(TablePlane::Height(table + clearance))
         .unwrap()
         .with_roll_count(n)
         .unwrap();
@@ -75,8 +77,8 @@ fn check_plan(mesh_path: &Path, scale: f64, json: &Value) -> usize {
             let d = mesh.project_point(p).unwrap().distance();
             assert!(d <= 1e-6, "grasp {i} contact {k} is {d} m off the surface");
             assert!(
-                p.z >= table + 0.03 - 1e-12,
-                "grasp {i} contact {k} at z {} is below table {table} + 0.03",
+                p.z >= table + min_height - 1e-12,
+                "grasp {i} contact {k} at z {} is below table {table} + {min_height}",
                 p.z
             );
             let n_out: Vector3<f64> = p3(&g["normals"][k]).coords;
@@ -327,7 +329,7 @@ fn bad_files_and_flags_exit_2_naming_the_problem() {
     std::fs::write(&txt, "hello").unwrap();
     let garbage = tmp("garbage.obj");
     std::fs::write(&garbage, "v 0 0 0\nv 1 0 0\nf 1 2 x\n").unwrap();
-    let cases: [(&[&str], &str); 16] = [
+    let cases: [(&[&str], &str); 17] = [
         (&["plan", "--mesh", "/nonexistent/pawn.obj"], "not found"),
         (
             &["plan", "--mesh", txt.to_str().unwrap()],
@@ -351,7 +353,11 @@ fn bad_files_and_flags_exit_2_naming_the_problem() {
             ],
             "--min-width",
         ),
-        (&["plan", "--mesh", p, "--samples", "100000"], "--samples"),
+        (&["plan", "--mesh", p, "--samples", "1"], "--samples"),
+        (
+            &["plan", "--mesh", p, "--table-clearance", "-0.01"],
+            "--table-clearance",
+        ),
         (&["plan", "--mesh", p, "--rho", "-1"], "--rho"),
         (&["plan", "--mesh", p, "--scale", "0"], "scale"),
         (&["plan", "--mesh", p, "--facets", "2"], "facets"),
@@ -737,4 +743,91 @@ fn compare_simulate_correlates_every_metric_with_physics_trials() {
             );
         }
     }
+}
+
+#[test]
+fn fewer_vertices_than_samples_uses_each_vertex_once_and_warns() {
+    // A 32-sided procedural pawn has far fewer than the default 1000 vertices.
+    let raw = shapes::pawn(0.15, 32).unwrap();
+    let vertices = MeshSurface::from_raw(raw.clone(), &RepairOptions::default())
+        .unwrap()
+        .vertices()
+        .len();
+    assert!(vertices < 1000, "{vertices}");
+    let pawn = write_obj(&raw, "pawn-few-vertices.obj");
+    let (r, json) = plan_json(&pawn, &[]);
+    assert_eq!(r.code, 0, "{}", r.stderr);
+    assert_eq!(json["counts"]["sampled"], vertices);
+    assert_eq!(json["params"]["samples"], 1000);
+    let warning = format!(
+        "samples: asked for 1000 vertices but the mesh has only {vertices}; all {vertices} were used once"
+    );
+    assert!(
+        json["warnings"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .any(|w| w == &warning),
+        "{}",
+        json["warnings"]
+    );
+    assert!(check_plan(&pawn, 1.0, &json) >= 1);
+}
+
+#[test]
+fn the_height_filter_comes_from_the_fingers_and_the_course_keeps_3_cm() {
+    // A 4 x 2.5 x 2.4 cm block: no point on it is 3 cm above the table.
+    let block = write_obj(
+        &shapes::cuboid(Vector3::new(0.04, 0.025, 0.024)).unwrap(),
+        "low-block.obj",
+    );
+    let (r, json) = plan_json(&block, &["--points", "surface"]);
+    assert_eq!(r.code, 0, "{}", r.stderr);
+    // Fingertips at the contacts (contact depth 0): the height needed is the 5 mm clearance.
+    assert_eq!(f(&json["params"]["min_height"]), 0.005);
+    assert_eq!(f(&json["params"]["table_clearance"]), 0.005);
+    assert!(check_plan(&block, 1.0, &json) >= 1);
+    // The course's 3 cm: nothing qualifies, and the reason names the flag.
+    let (r, json) = plan_json(&block, &["--points", "surface", "--min-height", "0.03"]);
+    r.assert_exit(3, &["--min-height 0.03 m", "lower --min-height"]);
+    assert_eq!(json["grasps"].as_array().unwrap().len(), 0);
+}
+
+#[test]
+fn the_wide_fingers_hold_a_5_cm_cube_across_its_faces() {
+    let cube = write_obj(
+        &shapes::cuboid(Vector3::new(0.05, 0.05, 0.05)).unwrap(),
+        "cube-5cm.obj",
+    );
+    // The narrow fingers (0.01-0.04 m) can only pinch it across an edge.
+    let (r, json) = plan_json(&cube, &["--points", "surface"]);
+    assert_eq!(r.code, 0, "{}", r.stderr);
+    assert_eq!(json["params"]["fingers"], "narrow");
+    let across_edges = |json: &Value| {
+        json["grasps"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .all(|g| f(&g["width"]) < 0.05 - 1e-6)
+    };
+    assert!(across_edges(&json));
+    let (r, json) = plan_json(&cube, &["--points", "surface", "--fingers", "wide"]);
+    assert_eq!(r.code, 0, "{}", r.stderr);
+    assert_eq!(json["params"]["fingers"], "wide");
+    assert_eq!(f(&json["params"]["min_width"]), 0.03);
+    assert_eq!(f(&json["params"]["max_width"]), 0.075);
+    assert_eq!(f(&json["params"]["gripper"]["opening_min"]), 0.03);
+    // check_plan holds each width to the wide fingers' [0.03, 0.075] m.
+    assert!(check_plan(&cube, 1.0, &json) >= 1);
+}
+
+#[test]
+fn a_mesh_in_the_wrong_units_is_told_to_pass_scale() {
+    // A "pawn" of 15 m: a file in millimetres read as metres.
+    let huge = write_obj(&shapes::pawn(15.0, 32).unwrap(), "pawn-15m.obj");
+    let (r, _) = plan_json(&huge, &[]);
+    r.assert_exit(
+        3,
+        &["is the file in metres? --scale 0.001 reads millimetres"],
+    );
 }

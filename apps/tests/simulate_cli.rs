@@ -19,6 +19,10 @@ fn scratch(name: &str) -> PathBuf {
 /// A 3.5 x 3.5 x 6 cm box as an OBJ file, centred at O's origin.
 fn write_box(dir: &Path) -> PathBuf {
     let raw = shapes::cuboid(Vector3::new(0.035, 0.035, 0.06)).unwrap();
+    write_raw(dir, "box.obj", &raw)
+}
+
+fn write_raw(dir: &Path, name: &str, raw: &mesh_sampling::RawMesh) -> PathBuf {
     let mut text = String::new();
     for p in &raw.positions {
         text += &format!("v {} {} {}\n", p.x, p.y, p.z);
@@ -26,7 +30,7 @@ fn write_box(dir: &Path) -> PathBuf {
     for t in &raw.triangles {
         text += &format!("f {} {} {}\n", t[0] + 1, t[1] + 1, t[2] + 1);
     }
-    let path = dir.join("box.obj");
+    let path = dir.join(name);
     std::fs::write(&path, text).unwrap();
     path
 }
@@ -75,6 +79,7 @@ fn simulate_reports_success_rates_per_grasp() {
         "4",
         "--seed",
         "3",
+        "--no-timing",
         "--json",
         out.to_str().unwrap(),
     ]);
@@ -109,6 +114,7 @@ fn simulate_reports_success_rates_per_grasp() {
         "4",
         "--seed",
         "3",
+        "--no-timing",
         "--json",
         again.to_str().unwrap(),
     ]);
@@ -144,4 +150,49 @@ fn simulate_refuses_bad_grasp_files_and_widths() {
     let (code, _, stderr) = run(&a.iter().map(String::as_str).collect::<Vec<_>>());
     assert_eq!(code, 2);
     assert!(stderr.contains("grasp width must be within"), "{stderr}");
+}
+
+#[test]
+fn an_open_mesh_takes_its_mass_from_the_hull_by_default_and_says_so() {
+    let dir = scratch("open");
+    // The box without its top face: no solid of its own.
+    let mut raw = shapes::cuboid(Vector3::new(0.035, 0.035, 0.06)).unwrap();
+    let top = |t: &[u32; 3], p: &[nalgebra::Point3<f64>]| {
+        t.iter().all(|&i| (p[i as usize].z - 0.03).abs() < 1e-12)
+    };
+    let positions = raw.positions.clone();
+    raw.triangles.retain(|t| !top(t, &positions));
+    let mesh = write_raw(&dir, "open-box.obj", &raw);
+    let grasps = dir.join("grasps.json");
+    std::fs::write(&grasps, json!({ "grasps": [grasp_json(0.0)] }).to_string()).unwrap();
+    let base = [
+        "simulate",
+        "--mesh",
+        mesh.to_str().unwrap(),
+        "--grasps",
+        grasps.to_str().unwrap(),
+        "--trials",
+        "2",
+        "--no-half-step",
+    ];
+    let (code, stdout, stderr) = run(&[&base[..], &["--json", "-"]].concat());
+    assert_eq!(code, 0, "{stderr}");
+    let v: Value = serde_json::from_str(&stdout).unwrap();
+    assert_eq!(v["mass_from"], "hull");
+    assert_eq!(v["mass"], 0.25);
+    let w = v["warnings"][0].as_str().unwrap();
+    assert!(
+        w.contains("convex hull") && w.contains("which is open"),
+        "{w}"
+    );
+    // The hull of the open box is the whole box: 3.5 x 3.5 x 6 cm.
+    assert!(w.contains("7.350e-5 m^3"), "{w}");
+    // Asked to use the mesh's own solid: exit 2, saying what is missing and the way out.
+    let (code, _, stderr) = run(&[&base[..], &["--mass-from", "mesh"]].concat());
+    assert_eq!(code, 2, "{stderr}");
+    assert!(
+        stderr.contains("the mesh is open (4 boundary edges)")
+            && stderr.contains("pass --mass-from hull"),
+        "{stderr}"
+    );
 }

@@ -42,6 +42,14 @@ pub enum SimError {
         /// Boundary edges of the repaired mesh.
         boundary_edges: usize,
     },
+    /// The convex hull of the mesh's vertices encloses no volume (a flat or degenerate mesh).
+    #[error(
+        "the convex hull of the mesh's vertices encloses no volume ({reason}); expected a mesh that spans three dimensions"
+    )]
+    FlatHull {
+        /// Why the hull gives no solid.
+        reason: String,
+    },
     /// The convex decomposition produced no convex part.
     #[error("the convex decomposition produced no convex part (expected at least one)")]
     EmptyDecomposition,

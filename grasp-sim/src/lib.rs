@@ -83,7 +83,8 @@ mod trial;
 pub use error::SimError;
 pub use grasp::SimGrasp;
 pub use object::{
-    ColliderChoice, ColliderKind, DecompositionParams, DecompositionReport, ObjectModel, Primitive,
+    ColliderChoice, ColliderKind, DecompositionParams, DecompositionReport, MassSource,
+    ObjectModel, Primitive,
 };
 pub use protocol::{Actuation, Engine, Noise, Protocol};
 pub use stats::{RankCorrelation, spearman, wilson_95};

@@ -94,6 +94,18 @@ pub struct DecompositionReport {
     pub volume_ratio: f64,
 }
 
+/// Where an object's mass centre and inertia come from.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum MassSource {
+    /// A uniform solid filling the mesh (needs a closed mesh). The default.
+    #[default]
+    Mesh,
+    /// A uniform solid filling the convex hull of the mesh's vertices: the way to give mass to
+    /// an open mesh (a scan, a shell with holes). It moves the mass centre towards the hull's
+    /// and overstates the inertia of concave objects; the collider still uses the mesh.
+    ConvexHull,
+}
+
 /// The grasped object: collider, mass centre and inertia in its frame O. Build once per object
 /// and collider choice (a decomposition takes 0.05-0.3 s); clones share the geometry.
 #[derive(Clone)]
@@ -140,6 +152,31 @@ fn hull_volume(points: &[Vector], triangles: &[[u32; 3]]) -> f64 {
         .abs()
 }
 
+/// The convex hull of the mesh's vertices as a closed mesh.
+fn hull_of(mesh: &MeshSurface) -> Result<MeshSurface, SimError> {
+    let points: Vec<Vector> = mesh.vertices().iter().map(point_to_rapier).collect();
+    let (hull_points, hull_triangles) = rapier3d_f64::parry::transformation::convex_hull(&points);
+    let raw = mesh_sampling::RawMesh::new(
+        hull_points
+            .iter()
+            .map(|v| Point3::new(v.x, v.y, v.z))
+            .collect(),
+        hull_triangles,
+    );
+    let hull =
+        MeshSurface::from_raw(raw, &mesh_sampling::RepairOptions::default()).map_err(|e| {
+            SimError::FlatHull {
+                reason: e.to_string(),
+            }
+        })?;
+    match hull.mass_properties().volume {
+        Some(v) if v.is_finite() && v > 0.0 => Ok(hull),
+        v => Err(SimError::FlatHull {
+            reason: format!("hull volume {v:?} m^3"),
+        }),
+    }
+}
+
 impl ObjectModel {
     /// A model of a closed mesh with the default [`DecompositionParams`].
     ///
@@ -163,7 +200,30 @@ impl ObjectModel {
         collider: ColliderChoice,
         params: &DecompositionParams,
     ) -> Result<Self, SimError> {
-        let mass = mesh.mass_properties();
+        Self::from_mesh_with_mass(mesh, collider, params, MassSource::Mesh)
+    }
+
+    /// As [`ObjectModel::from_mesh_with`], with the mass centre and inertia from `mass_source`;
+    /// with [`MassSource::ConvexHull`] the mesh may be open, and the decomposition's volume
+    /// ratio is taken against the hull's volume.
+    ///
+    /// # Errors
+    /// As [`ObjectModel::from_mesh_with`] ([`SimError::OpenMesh`] only for
+    /// [`MassSource::Mesh`]), plus [`SimError::FlatHull`] when the hull encloses no volume.
+    pub fn from_mesh_with_mass(
+        mesh: &MeshSurface,
+        collider: ColliderChoice,
+        params: &DecompositionParams,
+        mass_source: MassSource,
+    ) -> Result<Self, SimError> {
+        let hull;
+        let mass = match mass_source {
+            MassSource::Mesh => mesh.mass_properties(),
+            MassSource::ConvexHull => {
+                hull = hull_of(mesh)?;
+                hull.mass_properties()
+            }
+        };
         let (Some(volume), Some(inertia), CentreKind::Solid) =
             (mass.volume, mass.inertia_per_density, mass.kind)
         else {

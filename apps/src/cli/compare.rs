@@ -12,7 +12,7 @@ use rayon::prelude::*;
 use serde::Serialize;
 
 use super::json::{MeshReportJson, p3};
-use super::plan::{PlannerArgs, config, stop_message};
+use super::plan::{Defaults, PlannerArgs, config, no_grasp_hint, stop_message};
 use super::progress::Bars;
 use super::simulate::ColliderArg;
 use super::{ModelArgs, OutputArgs, load_mesh};
@@ -211,7 +211,12 @@ fn scorers(mesh: &MeshSurface, cfg: &PlanConfig) -> Result<Vec<(MetricKind, Scor
 /// found any feasible grasp.
 pub fn run(args: Args) -> Result<(), AppError> {
     let t0 = Instant::now();
-    let (base, _) = config(&args.model, &args.planner, MetricKind::RobustForceClosure)?;
+    let (base, _) = config(
+        &args.model,
+        &args.planner,
+        MetricKind::RobustForceClosure,
+        Defaults::Course,
+    )?;
     let mesh = load_mesh(&args.model)?;
     let object = args
         .model
@@ -237,6 +242,8 @@ pub fn run(args: Args) -> Result<(), AppError> {
     let mut poses: Vec<(nalgebra::Isometry3<f64>, f64)> = Vec::new();
     let mut stops = BTreeMap::new();
     let mut any = false;
+    // Why the last metric found nothing (the candidates, and so the reason, are the same for all).
+    let mut hint = String::new();
     for &kind in &MetricKind::ALL {
         let cfg = PlanConfig {
             metric: kind,
@@ -245,6 +252,9 @@ pub fn run(args: Args) -> Result<(), AppError> {
         let result = plan(&mesh, &cfg, &bars).map_err(|e| AppError::BadInput(e.0))?;
         stops.insert(kind.cli_name(), stop_message(&result, &cfg));
         any |= !result.grasps.is_empty();
+        if result.grasps.is_empty() {
+            hint = no_grasp_hint(&result, &cfg, &mesh);
+        }
         for (i, g) in result.grasps.iter().enumerate() {
             table.push(RowJson {
                 object: object.clone(),
@@ -326,7 +336,7 @@ pub fn run(args: Args) -> Result<(), AppError> {
     args.output.summary(&summary(&out));
     if !any {
         return Err(AppError::NoFeasible(format!(
-            "no metric found a collision-free grasp on {}",
+            "no metric found a collision-free grasp on {} with the course's settings: {hint}",
             args.model.mesh.display()
         )));
     }

@@ -41,6 +41,10 @@ pub struct Args {
     /// No report on standard output.
     #[arg(long)]
     pub quiet: bool,
+    /// Also write the JSON report (the folder's `report.json`) to this file, or to standard
+    /// output with `-`.
+    #[arg(long)]
+    pub json: Option<String>,
     /// Height of the built-in pawn (m).
     #[arg(long, default_value_t = PAWN_HEIGHT, allow_negative_numbers = true)]
     pub pawn_height: f64,
@@ -141,6 +145,18 @@ pub fn cube_plan_config(seed: u64) -> Result<PlanConfig, AppError> {
     Ok(cfg)
 }
 
+/// A mesh as OBJ text (metres, frame O; 1-based indices).
+fn obj_text(mesh: &MeshSurface) -> String {
+    let mut s = String::new();
+    for p in mesh.vertices() {
+        let _ = writeln!(s, "v {} {} {}", p.x, p.y, p.z);
+    }
+    for t in mesh.triangles() {
+        let _ = writeln!(s, "f {} {} {}", t[0] + 1, t[1] + 1, t[2] + 1);
+    }
+    s
+}
+
 fn write(path: &Path, bytes: &[u8], files: &mut Vec<String>) -> Result<(), AppError> {
     std::fs::write(path, bytes)
         .map_err(|e| AppError::Failure(format!("cannot write {}: {e}", path.display())))?;
@@ -201,6 +217,18 @@ pub fn run(args: Args) -> Result<(), AppError> {
             color: [200, 30, 35],
         })
         .map_err(|e| PickError::Sim(e).into_app())?;
+    // The pawn and its pose as files, so that `plan`, `pick` and the others can be tried on
+    // the demo's own object (the README's examples do).
+    write(
+        &args.out.join("pawn.obj"),
+        obj_text(&pawn).as_bytes(),
+        &mut files,
+    )?;
+    write(
+        &args.out.join("pawn_pose.json"),
+        format!("{}\n", serde_json::json!({ "X_BO": rows4(&X_BO_pawn) })).as_bytes(),
+        &mut files,
+    )?;
     let mut robot = FaultySim::new(sim);
     robot.enable().map_err(|e| robot_err("enable", e))?;
     stages.push(StageJson {
@@ -276,6 +304,13 @@ pub fn run(args: Args) -> Result<(), AppError> {
         .save(&png)
         .map_err(|e| AppError::Failure(format!("cannot write {}: {e}", png.display())))?;
     files.push(png.display().to_string());
+    let camera_text = serde_json::to_string_pretty(&scene.camera.to_file_fields())
+        .map_err(|e| AppError::Failure(format!("cannot serialise the camera: {e}")))?;
+    write(
+        &args.out.join("hand_camera.json"),
+        format!("{camera_text}\n").as_bytes(),
+        &mut files,
+    )?;
     stages.push(StageJson {
         stage: "camera",
         ms: ms(t),
@@ -442,9 +477,13 @@ pub fn run(args: Args) -> Result<(), AppError> {
     text.push('\n');
     std::fs::write(&report_path, text)
         .map_err(|e| AppError::Failure(format!("cannot write {}: {e}", report_path.display())))?;
-    if !args.quiet {
-        print!("{}", summary(&report, &args.out));
-    }
+    let output = super::OutputArgs {
+        json: args.json.clone(),
+        quiet: args.quiet,
+        no_timing: false,
+    };
+    output.write_json(&report)?;
+    output.summary(&summary(&report, &args.out));
     if success {
         Ok(())
     } else {

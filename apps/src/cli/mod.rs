@@ -32,6 +32,9 @@ pub fn parse_rho(s: &str) -> Result<RhoChoice, String> {
     }
 }
 
+/// Object mass (kg) wherever a command takes `--mass`: the course lab's 0.25 kg.
+pub const DEFAULT_MASS: f64 = 0.25;
+
 /// The object and contact-model flags every grasp command takes.
 #[derive(Debug, Clone, clap::Args)]
 pub struct ModelArgs {
@@ -51,7 +54,7 @@ pub struct ModelArgs {
     #[arg(long, default_value_t = 8)]
     pub facets: usize,
     /// Object mass (kg), for the gravity metric.
-    #[arg(long, default_value_t = 0.25, allow_negative_numbers = true)]
+    #[arg(long, default_value_t = DEFAULT_MASS, allow_negative_numbers = true)]
     pub mass: f64,
     /// Wrench-space characteristic length: `auto` (largest distance from the centre of mass
     /// to the surface) or a length in metres.

@@ -8,13 +8,13 @@ use std::time::Instant;
 
 use baxter_driver::{Arm, Robot, SimBaxter, SimConfig};
 use clap::ArgGroup;
-use cube_vision::{Camera, CameraFile, ColorTarget, LocateConfig};
+use cube_vision::{Camera, ColorTarget, LocateConfig};
 use mesh_sampling::MeshSurface;
 use nalgebra::{Isometry3, Point3, Vector3};
 use serde::Serialize;
 
 use super::json::rows4;
-use super::plan::{PlannerArgs, config, stop_message};
+use super::plan::{Defaults, PlannerArgs, config, no_grasp_hint, stop_message};
 use super::{ModelArgs, OutputArgs, load_mesh};
 use crate::error::AppError;
 use crate::locate_cube::ColorArg;
@@ -240,6 +240,25 @@ pub struct SequenceJson {
     pub target_X_BO: [[f64; 4]; 4],
 }
 
+impl SequenceJson {
+    /// The set-up's sequence with its place target.
+    #[allow(non_snake_case)]
+    fn of(setup: &PickSetup, target_X_BO: &Isometry3<f64>) -> Self {
+        Self {
+            approach: setup.sequence.approach_m,
+            lift: setup.sequence.lift_m,
+            lower: setup.sequence.lower_m,
+            retreat: setup.sequence.retreat_m,
+            tool_offset: setup.sequence.tool_offset_m,
+            place_offset: match setup.sequence.place {
+                PlaceTarget::Offset(d) => Some([d.x, d.y, d.z]),
+                PlaceTarget::Pose(_) => None,
+            },
+            target_X_BO: rows4(target_X_BO),
+        }
+    }
+}
+
 /// Wall time per stage (ms).
 #[derive(Debug, Clone, Serialize)]
 pub struct PickTimingJson {
@@ -289,13 +308,7 @@ pub fn object_pose(
         return Err(PickError::NeedsRos { flag: "--tf-frame" }.into_app());
     };
     let text = read(cam, "camera file")?;
-    let file: CameraFile = serde_json::from_str(&text).map_err(|e| {
-        AppError::BadInput(format!(
-            "camera file {} is not valid (expected JSON with width, height, K[9], D[5], X_WC[16]): {e}",
-            cam.display()
-        ))
-    })?;
-    let camera = Camera::from_file_fields(&file)
+    let camera = crate::inputs::camera(&text)
         .map_err(|e| AppError::BadInput(format!("camera file {}: {e}", cam.display())))?;
     let image = image::open(img)
         .map_err(|e| AppError::BadInput(format!("cannot read image {}: {e}", img.display())))?
@@ -714,7 +727,7 @@ pub fn run(args: Args) -> Result<(), AppError> {
             (g, "file", None)
         }
         None => {
-            let (cfg, _) = config(&args.model, &args.planner, args.metric)?;
+            let (cfg, _) = config(&args.model, &args.planner, args.metric, Defaults::Physical)?;
             // Over ROS the reach check sees the real robot's other arm.
             #[cfg(feature = "ros")]
             let live: Option<&mut dyn baxter_driver::Robot> =
@@ -728,11 +741,35 @@ pub fn run(args: Args) -> Result<(), AppError> {
                 msg = format!("{msg}; {note}");
             }
             if result.grasps.is_empty() {
-                return Err(PickError::NoGrasps {
+                let error = PickError::NoGrasps {
                     object: args.model.mesh.display().to_string(),
-                    reason: msg,
-                }
-                .into_app());
+                    reason: format!("{msg}; {}", no_grasp_hint(&result, &cfg, &mesh)),
+                };
+                // The report still goes out: nothing was tried, and why.
+                args.output.write_json(&PickJson {
+                    backend: args.backend.name(),
+                    arm: setup.arm.name(),
+                    mesh: args.model.mesh.display().to_string(),
+                    pose_source,
+                    X_BO: rows4(&X_BO),
+                    table_z,
+                    grasps_source: "planned",
+                    grasp_count: 0,
+                    plan_message: Some(msg),
+                    sequence: SequenceJson::of(&setup, &setup.sequence.target_X_BO(&X_BO)),
+                    execution: ExecutionJson::default(),
+                    placement: None,
+                    each_grasp: None,
+                    success: false,
+                    error: Some(error.to_string()),
+                    timing_ms: (!args.output.no_timing).then(|| PickTimingJson {
+                        inputs: inputs_ms,
+                        grasps: t.elapsed().as_secs_f64() * 1e3,
+                        execute: 0.0,
+                        total: t0.elapsed().as_secs_f64() * 1e3,
+                    }),
+                })?;
+                return Err(error.into_app());
             }
             (planned.grasps, "planned", Some(msg))
         }
@@ -783,18 +820,7 @@ pub fn run(args: Args) -> Result<(), AppError> {
         grasps_source,
         grasp_count: grasps.len(),
         plan_message,
-        sequence: SequenceJson {
-            approach: setup.sequence.approach_m,
-            lift: setup.sequence.lift_m,
-            lower: setup.sequence.lower_m,
-            retreat: setup.sequence.retreat_m,
-            tool_offset: setup.sequence.tool_offset_m,
-            place_offset: match setup.sequence.place {
-                PlaceTarget::Offset(d) => Some([d.x, d.y, d.z]),
-                PlaceTarget::Pose(_) => None,
-            },
-            target_X_BO: rows4(&run.target_X_BO),
-        },
+        sequence: SequenceJson::of(&setup, &run.target_X_BO),
         execution: ExecutionJson::of(&run.log, &grasps),
         placement,
         each_grasp: each,

@@ -12,7 +12,7 @@ use super::{ModelArgs, OutputArgs, load_mesh};
 use crate::error::AppError;
 use crate::planner::{
     CheckDepth, CollisionKind, MetricKind, PlanConfig, PlanResult, PlanStop, PointSource,
-    RhoChoice, SamplerKind, gripper_for, plan,
+    RhoChoice, SamplerKind, TABLE_CLEARANCE, gripper_with, min_height_for, plan,
 };
 
 /// Arguments of `plan`.
@@ -59,15 +59,24 @@ pub struct PlannerArgs {
     /// Collision check: the course's segments or the complete swept check with the table.
     #[arg(long, value_enum, default_value_t = CollisionKind::Swept)]
     pub collision: CollisionKind,
-    /// Smallest contact distance (m); default the gripper's smallest opening.
+    /// Baxter's finger set: `narrow` (contacts 0.01-0.04 m apart, the course) or `wide`
+    /// (0.03-0.075 m, the course's later years).
+    #[arg(long, value_enum, default_value_t = Fingers::Narrow)]
+    pub fingers: Fingers,
+    /// Smallest contact distance (m); default the fingers' smallest opening.
     #[arg(long, allow_negative_numbers = true)]
     pub min_width: Option<f64>,
-    /// Largest contact distance (m); default the gripper's largest opening.
+    /// Largest contact distance (m); default the fingers' largest opening.
     #[arg(long, allow_negative_numbers = true)]
     pub max_width: Option<f64>,
-    /// Both contacts at least this far above the table (m).
-    #[arg(long, default_value_t = 0.03, allow_negative_numbers = true)]
-    pub min_height: f64,
+    /// Both contacts at least this far above the table (m). Default: as low as the fingers can
+    /// reach while clearing the table by `--table-clearance` (`compare`: the course's 0.03).
+    #[arg(long, allow_negative_numbers = true)]
+    pub min_height: Option<f64>,
+    /// How far the gripper must stay above the table (m) in the complete collision check.
+    /// Default 0.005 (`compare`: 0, the course's check).
+    #[arg(long, allow_negative_numbers = true)]
+    pub table_clearance: Option<f64>,
     /// Sampling rounds (the first included) before giving up.
     #[arg(long, default_value_t = 5)]
     pub max_rounds: usize,
@@ -76,6 +85,43 @@ pub struct PlannerArgs {
     /// best until N feasible grasps are found or the round's pool is exhausted.
     #[arg(long, value_enum, default_value_t = CheckDepth::UntilTop)]
     pub check_depth: CheckDepth,
+}
+
+/// `--fingers`: which of Baxter's finger sets is mounted.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
+pub enum Fingers {
+    /// Contacts 0.01-0.04 m apart (the course).
+    Narrow,
+    /// Contacts 0.03-0.075 m apart (the course's later years).
+    Wide,
+}
+
+impl Fingers {
+    /// The contact distances (m) the fingers can hold.
+    pub fn range(self) -> (f64, f64) {
+        match self {
+            Self::Narrow => (0.01, 0.04),
+            Self::Wide => (0.03, 0.075),
+        }
+    }
+
+    /// Its name on the command line and in JSON.
+    pub fn name(self) -> &'static str {
+        match self {
+            Self::Narrow => "narrow",
+            Self::Wide => "wide",
+        }
+    }
+}
+
+/// Which defaults fill the planner flags a user left out.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Defaults {
+    /// This project's: contacts as low as the fingers reach with the table cleared by
+    /// [`TABLE_CLEARANCE`].
+    Physical,
+    /// The course's: contacts 0.03 m above the table, no table clearance (`compare`).
+    Course,
 }
 
 /// Every parameter used.
@@ -102,6 +148,10 @@ pub struct ParamsJson {
     pub min_width: f64,
     pub max_width: f64,
     pub min_height: f64,
+    /// Clearance kept above the table in the complete check (m).
+    pub table_clearance: f64,
+    /// `narrow` or `wide`.
+    pub fingers: &'static str,
     /// Table height (m, z in O): the mesh's lowest point.
     pub table_z: f64,
     pub max_rounds: usize,
@@ -191,12 +241,22 @@ pub fn config(
     m: &ModelArgs,
     pa: &PlannerArgs,
     metric: MetricKind,
+    defaults: Defaults,
 ) -> Result<(PlanConfig, bool), AppError> {
     let mut cfg = PlanConfig::course(metric);
-    let p = *cfg.gripper.params();
-    let min_width = pa.min_width.unwrap_or(p.opening_min);
-    let max_width = pa.max_width.unwrap_or(p.opening_max);
-    let (gripper, widened) = gripper_for(min_width, max_width).map_err(AppError::BadInput)?;
+    let (lo, hi) = pa.fingers.range();
+    let min_width = pa.min_width.unwrap_or(lo);
+    let max_width = pa.max_width.unwrap_or(hi);
+    let (gripper, widened) =
+        gripper_with(lo, hi, min_width, max_width).map_err(AppError::BadInput)?;
+    let table_clearance = pa.table_clearance.unwrap_or(match defaults {
+        Defaults::Physical => TABLE_CLEARANCE,
+        Defaults::Course => cfg.table_clearance,
+    });
+    let min_height = pa.min_height.unwrap_or(match defaults {
+        Defaults::Physical => min_height_for(&gripper, table_clearance),
+        Defaults::Course => cfg.min_height,
+    });
     cfg.sampler = pa.sampler;
     cfg.points = pa.points;
     cfg.samples = pa.samples;
@@ -211,7 +271,8 @@ pub fn config(
     cfg.rho = m.rho;
     cfg.min_width = min_width;
     cfg.max_width = max_width;
-    cfg.min_height = pa.min_height;
+    cfg.min_height = min_height;
+    cfg.table_clearance = table_clearance;
     cfg.max_rounds = pa.max_rounds;
     cfg.check_depth = pa.check_depth;
     cfg.seed = m.seed;
@@ -262,6 +323,55 @@ pub fn stop_message(result: &PlanResult, cfg: &PlanConfig) -> String {
     }
 }
 
+/// What a person can change when no grasp was found: the largest group of rejections, in
+/// words, with the flag that moves it. Empty when grasps were found.
+pub fn no_grasp_hint(
+    result: &PlanResult,
+    cfg: &PlanConfig,
+    mesh: &mesh_sampling::MeshSurface,
+) -> String {
+    if !result.grasps.is_empty() {
+        return String::new();
+    }
+    let c = &result.counts;
+    let r = &c.rejected;
+    let b = &mesh.report().bounding_box;
+    let size = b.max - b.min;
+    let extent = format!("{:.3} x {:.3} x {:.3} m", size.x, size.y, size.z);
+    if c.scored == 0 && r.width >= r.too_low {
+        let smallest = size.min();
+        let scale_hint = if smallest > 10.0 * cfg.max_width {
+            " (is the file in metres? --scale 0.001 reads millimetres, 0.0254 inches)"
+        } else {
+            ""
+        };
+        format!(
+            "no two candidate contacts are {}-{} m apart: the object is {extent}{scale_hint}; --fingers wide holds 0.03-0.075 m",
+            cfg.min_width, cfg.max_width
+        )
+    } else if c.scored == 0 {
+        format!(
+            "every candidate had a contact within --min-height {} m of the table (the object is {extent}); lower --min-height",
+            cfg.min_height
+        )
+    } else if c.reach_checked > 0 && c.reach_rejected == c.reach_checked {
+        format!(
+            "the arm can execute none of the {} collision-free grasps it tried: move the object nearer the arm or use the other --arm",
+            c.reach_checked
+        )
+    } else if c.collision_checked > 0 && c.collision_rejected == c.collision_checked {
+        format!(
+            "all {} collision-checked grasps collide with the object or the table at each of the {} rolls; --sampler antipodal or --points surface gives other candidates",
+            c.collision_checked, cfg.orientations
+        )
+    } else {
+        format!(
+            "{} candidates scored, none feasible; more --max-rounds or --pairs draw more",
+            c.scored
+        )
+    }
+}
+
 /// Runs `plan`.
 ///
 /// # Errors
@@ -269,7 +379,7 @@ pub fn stop_message(result: &PlanResult, cfg: &PlanConfig) -> String {
 /// feasible (the JSON is still written), [`AppError::Failure`] for output errors.
 pub fn run(args: Args) -> Result<(), AppError> {
     let t0 = Instant::now();
-    let (cfg, widened) = config(&args.model, &args.planner, args.metric)?;
+    let (cfg, widened) = config(&args.model, &args.planner, args.metric, Defaults::Physical)?;
     let mesh = load_mesh(&args.model)?;
     let load_ms = t0.elapsed().as_secs_f64() * 1e3;
     let bars = Bars::new(args.output.quiet);
@@ -325,6 +435,8 @@ pub fn run(args: Args) -> Result<(), AppError> {
             min_width: cfg.min_width,
             max_width: cfg.max_width,
             min_height: cfg.min_height,
+            table_clearance: cfg.table_clearance,
+            fingers: args.planner.fingers.name(),
             table_z: result.table_z,
             max_rounds: cfg.max_rounds,
             check_depth: match cfg.check_depth {
@@ -388,8 +500,9 @@ pub fn run(args: Args) -> Result<(), AppError> {
     args.output.summary(&summary(&args, &json));
     if result.grasps.is_empty() {
         return Err(AppError::NoFeasible(format!(
-            "no collision-free grasp on {}: {message}",
-            args.model.mesh.display()
+            "no collision-free grasp on {}: {message}; {}",
+            args.model.mesh.display(),
+            no_grasp_hint(&result, &cfg, &mesh)
         )));
     }
     Ok(())

@@ -131,6 +131,25 @@ fn project(mesh: &MeshSurface, p: [f64; 3], what: &str) -> Result<(SurfacePoint,
     Ok((pr.surface_point(), pr.distance()))
 }
 
+/// Parses the contact pairs of a `score --grasps` file; the message says which grasp is
+/// malformed and what was expected.
+pub fn parse_grasps(text: &str) -> Result<Vec<[[f64; 3]; 2]>, String> {
+    let file: GraspsFile = serde_json::from_str(text).map_err(|e| {
+        format!("expected {{\"grasps\": [{{\"contacts\": [[x,y,z],[x,y,z]]}}]}}: {e}")
+    })?;
+    file.grasps
+        .iter()
+        .enumerate()
+        .map(|(i, g)| match g.contacts.as_slice() {
+            [a, b] => Ok([*a, *b]),
+            other => Err(format!(
+                "grasp {i} has {} contacts, expected 2",
+                other.len()
+            )),
+        })
+        .collect()
+}
+
 /// Runs `score`.
 ///
 /// # Errors
@@ -142,27 +161,17 @@ pub fn run(args: Args) -> Result<(), AppError> {
             args.grasps.display()
         ))
     })?;
-    let file: GraspsFile = serde_json::from_str(&text).map_err(|e| {
-        AppError::BadInput(format!(
-            "--grasps {}: expected {{\"grasps\": [{{\"contacts\": [[x,y,z],[x,y,z]]}}]}}: {e}",
-            args.grasps.display()
-        ))
-    })?;
+    let pairs = parse_grasps(&text)
+        .map_err(|m| AppError::BadInput(format!("--grasps {}: {m}", args.grasps.display())))?;
     let m = &args.model;
     let model = contact_model(m.mu, m.facets, m.gamma).map_err(|e| AppError::BadInput(e.0))?;
     let mesh = load_mesh(m)?;
     let space = wrench_space(&mesh, m.rho).map_err(|e| AppError::BadInput(e.0))?;
     let metrics = all_metrics(m.mass, m.seed).map_err(|e| AppError::BadInput(e.0))?;
-    let mut inputs = Vec::with_capacity(file.grasps.len());
-    for (i, g) in file.grasps.iter().enumerate() {
-        if g.contacts.len() != 2 {
-            return Err(AppError::BadInput(format!(
-                "--grasps: grasp {i} has {} contacts, expected 2",
-                g.contacts.len()
-            )));
-        }
-        let (a, da) = project(&mesh, g.contacts[0], &format!("grasp {i} contact 0"))?;
-        let (b, db) = project(&mesh, g.contacts[1], &format!("grasp {i} contact 1"))?;
+    let mut inputs = Vec::with_capacity(pairs.len());
+    for (i, g) in pairs.iter().enumerate() {
+        let (a, da) = project(&mesh, g[0], &format!("grasp {i} contact 0"))?;
+        let (b, db) = project(&mesh, g[1], &format!("grasp {i} contact 1"))?;
         inputs.push((CandidateGrasp::new(a, b), [da, db]));
     }
     let grasps: Vec<ScoredJson> = inputs

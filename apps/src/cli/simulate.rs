@@ -2,13 +2,17 @@
 
 use std::path::PathBuf;
 
-use grasp_sim::{ColliderChoice, ObjectModel, Protocol, SimGrasp, TrialSummary, simulate};
+use grasp_sim::{
+    ColliderChoice, DecompositionParams, MassSource, ObjectModel, Protocol, SimError, SimGrasp,
+    TrialSummary, simulate,
+};
 use gripper_collision::ParallelGripper;
 use mesh_sampling::{LoadOptions, MeshSurface, RepairOptions};
 use nalgebra::{Isometry3, Matrix3, Rotation3, Translation3, UnitQuaternion, Vector3};
 use serde::Serialize;
 use serde_json::Value;
 
+use super::OutputArgs;
 use crate::error::AppError;
 
 /// `--collider`.
@@ -50,24 +54,39 @@ pub struct Args {
     /// The JSON that `baxter-grasp plan --json` wrote (its `grasps[].X_OG` and `width`).
     #[arg(long)]
     pub grasps: PathBuf,
-    /// Trials per grasp.
-    #[arg(long, default_value_t = 50)]
+    /// Trials per grasp (as `compare --simulate`).
+    #[arg(long, default_value_t = 20)]
     pub trials: usize,
     /// Object collider.
     #[arg(long, value_enum, default_value = "decomposition")]
     pub collider: ColliderArg,
-    /// Object mass (kg).
-    #[arg(long, default_value_t = 0.1, allow_negative_numbers = true)]
+    /// Object mass (kg), as given to `plan`.
+    #[arg(long, default_value_t = super::DEFAULT_MASS, allow_negative_numbers = true)]
     pub mass: f64,
+    /// Where the mass centre and inertia come from: `mesh` (the solid the mesh bounds; needs a
+    /// closed mesh), `hull` (a solid filling the convex hull of its vertices) or `auto` (the
+    /// mesh when it is closed, else the hull, with a warning in the JSON).
+    #[arg(long, value_enum, default_value_t = MassFrom::Auto)]
+    pub mass_from: MassFrom,
     /// Skip the rerun at half the time step (the step-size check).
     #[arg(long)]
     pub no_half_step: bool,
     /// Seed of every random choice (same seed, same output).
     #[arg(long, default_value_t = 0)]
     pub seed: u64,
-    /// Write the results as JSON to this file, or to standard output with `-`.
-    #[arg(long)]
-    pub json: Option<String>,
+    #[command(flatten)]
+    pub output: OutputArgs,
+}
+
+/// `--mass-from`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
+pub enum MassFrom {
+    /// The mesh's solid when it is closed, else the convex hull's.
+    Auto,
+    /// The solid the mesh bounds (a closed mesh).
+    Mesh,
+    /// A solid filling the convex hull of the mesh's vertices (any mesh).
+    Hull,
 }
 
 #[derive(Debug, Serialize)]
@@ -115,67 +134,82 @@ struct SimulateJson {
     mass: f64,
     dt: f64,
     seed: u64,
+    /// `mesh` or `hull`.
+    mass_from: &'static str,
     grasps: Vec<GraspResultJson>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    timing_ms: Option<f64>,
+    warnings: Vec<String>,
 }
 
 fn bad(m: impl Into<String>) -> AppError {
     AppError::BadInput(m.into())
 }
 
-/// Reads `grasps[i].X_OG` (4x4, rows) and `grasps[i].width` from a `plan --json` file.
+/// Reads the grasps of a `plan --json` file (see [`parse_grasps`]).
 fn read_grasps(path: &PathBuf) -> Result<Vec<SimGrasp>, AppError> {
     let name = path.display();
     let text = std::fs::read_to_string(path).map_err(|e| bad(format!("--grasps {name}: {e}")))?;
-    let root: Value =
-        serde_json::from_str(&text).map_err(|e| bad(format!("--grasps {name}: not JSON: {e}")))?;
+    parse_grasps(&text).map_err(|m| bad(format!("--grasps {name}: {m}")))
+}
+
+/// Parses `grasps[i].X_OG` (4x4, rows) and `grasps[i].width` from the text of a `plan --json`
+/// file; the message names the bad grasp and field.
+pub fn parse_grasps(text: &str) -> Result<Vec<SimGrasp>, String> {
+    let root: Value = serde_json::from_str(text).map_err(|e| format!("not JSON: {e}"))?;
     let list = root
         .get("grasps")
         .and_then(Value::as_array)
-        .ok_or_else(|| bad(format!("--grasps {name}: expected an object with a `grasps` array (the output of `plan --json`)")))?;
+        .ok_or_else(|| {
+            "expected an object with a `grasps` array (the output of `plan --json`)".to_string()
+        })?;
     if list.is_empty() {
-        return Err(bad(format!("--grasps {name}: the `grasps` array is empty")));
+        return Err("the `grasps` array is empty".to_string());
     }
     list.iter()
         .enumerate()
         .map(|(i, g)| {
-            let field = |what: &str| format!("--grasps {name}: grasps[{i}].{what}");
+            let field = |what: &str| format!("grasps[{i}].{what}");
             let width = g
                 .get("width")
                 .and_then(Value::as_f64)
-                .ok_or_else(|| bad(format!("{}: expected a number (m)", field("width"))))?;
+                .ok_or_else(|| format!("{}: expected a number (m)", field("width")))?;
             let rows = g
                 .get("X_OG")
                 .and_then(Value::as_array)
                 .filter(|r| r.len() >= 3)
-                .ok_or_else(|| bad(format!("{}: expected a 4x4 array of rows", field("X_OG"))))?;
+                .ok_or_else(|| format!("{}: expected a 4x4 array of rows", field("X_OG")))?;
             let mut m = [[0.0; 4]; 3];
             for (r, row) in rows.iter().take(3).enumerate() {
-                let row = row.as_array().filter(|row| row.len() == 4).ok_or_else(|| {
-                    bad(format!("{}: row {r} must have 4 numbers", field("X_OG")))
-                })?;
+                let row = row
+                    .as_array()
+                    .filter(|row| row.len() == 4)
+                    .ok_or_else(|| format!("{}: row {r} must have 4 numbers", field("X_OG")))?;
                 for (c, v) in row.iter().enumerate() {
                     m[r][c] = v.as_f64().ok_or_else(|| {
-                        bad(format!(
-                            "{}: entry ({r}, {c}) is not a number",
-                            field("X_OG")
-                        ))
+                        format!("{}: entry ({r}, {c}) is not a number", field("X_OG"))
                     })?;
                 }
             }
             let R = Matrix3::from_fn(|r, c| m[r][c]);
+            if m.iter().flatten().any(|v| !v.is_finite()) {
+                return Err(format!("{}: every entry must be finite", field("X_OG")));
+            }
             // Planner frames are orthonormal to rounding; reject anything that is not a rotation.
-            if (R.transpose() * R - Matrix3::identity()).norm() > 1e-6 || R.determinant() < 0.0 {
-                return Err(bad(format!(
+            // Written so that a NaN (entries near f64::MAX overflow to one) is rejected too.
+            let orthonormal = (R.transpose() * R - Matrix3::identity()).norm() <= 1e-6;
+            if !(orthonormal && R.determinant() > 0.0) {
+                return Err(format!(
                     "{}: the 3x3 block is not a rotation",
                     field("X_OG")
-                )));
+                ));
             }
             let rotation = UnitQuaternion::from_rotation_matrix(&Rotation3::from_matrix(&R));
             let X_OG = Isometry3::from_parts(
                 Translation3::from(Vector3::new(m[0][3], m[1][3], m[2][3])),
                 rotation,
             );
-            SimGrasp::new(X_OG, width).map_err(|e| bad(format!("{}: {e}", field("X_OG"))))
+            SimGrasp::new(X_OG, width).map_err(|e| format!("{}: {e}", field("X_OG")))
         })
         .collect()
 }
@@ -212,6 +246,7 @@ fn result_json(index: usize, grasp: &SimGrasp, s: &TrialSummary) -> GraspResultJ
 /// [`AppError::BadInput`] for an unreadable mesh or grasps file or a bad number;
 /// [`AppError::Failure`] when the JSON cannot be written.
 pub fn run(args: Args) -> Result<(), AppError> {
+    let t0 = std::time::Instant::now();
     let mesh = MeshSurface::load(
         &args.mesh,
         &LoadOptions::new().with_scale(args.scale),
@@ -220,8 +255,40 @@ pub fn run(args: Args) -> Result<(), AppError> {
     .map_err(|e| bad(format!("--mesh {}: {e}", args.mesh.display())))?;
     let grasps = read_grasps(&args.grasps)?;
     let choice = args.collider.choice();
-    let object = ObjectModel::from_mesh(&mesh, choice)
-        .map_err(|e| bad(format!("--mesh {}: {e}", args.mesh.display())))?;
+    let mass_from = match args.mass_from {
+        MassFrom::Auto if !mesh.report().closed => MassFrom::Hull,
+        MassFrom::Auto => MassFrom::Mesh,
+        given => given,
+    };
+    let mass_source = match mass_from {
+        MassFrom::Hull => MassSource::ConvexHull,
+        _ => MassSource::Mesh,
+    };
+    let object = ObjectModel::from_mesh_with_mass(
+        &mesh,
+        choice,
+        &DecompositionParams::default(),
+        mass_source,
+    )
+    .map_err(|e| match e {
+        SimError::OpenMesh { boundary_edges } => bad(format!(
+            "--mesh {}: the mesh is open ({boundary_edges} boundary edges), so it bounds no solid to give mass, mass centre and inertia; pass --mass-from hull to take them from the convex hull of its vertices",
+            args.mesh.display()
+        )),
+        e => bad(format!("--mesh {}: {e}", args.mesh.display())),
+    })?;
+    let mut warnings = Vec::new();
+    if mass_from == MassFrom::Hull {
+        warnings.push(format!(
+            "mass centre and inertia from the convex hull of the mesh's vertices ({:.3e} m^3), not from the mesh{}",
+            object.volume(),
+            if mesh.report().closed {
+                " (which is closed)"
+            } else {
+                ", which is open"
+            }
+        ));
+    }
     let protocol = Protocol {
         trials: args.trials,
         object_mass: args.mass,
@@ -230,19 +297,15 @@ pub fn run(args: Args) -> Result<(), AppError> {
     };
     protocol.validate().map_err(|e| bad(e.to_string()))?;
     let gripper = ParallelGripper::baxter();
-    let to_stdout = args.json.as_deref() == Some("-");
-    let say = |line: String| {
-        if to_stdout {
-            eprintln!("{line}");
-        } else {
-            println!("{line}");
-        }
-    };
+    let say = |line: String| args.output.summary(&format!("{line}\n"));
     if let Some(d) = object.decomposition() {
         say(format!(
             "decomposition: {} convex parts, volume ratio {:.3} (parts / mesh)",
             d.parts, d.volume_ratio
         ));
+    }
+    for w in &warnings {
+        say(format!("warning: {w}"));
     }
     let mut results = Vec::with_capacity(grasps.len());
     for (i, grasp) in grasps.iter().enumerate() {
@@ -271,9 +334,6 @@ pub fn run(args: Args) -> Result<(), AppError> {
         ));
         results.push(result_json(i, grasp, &s));
     }
-    let Some(dest) = &args.json else {
-        return Ok(());
-    };
     let out = SimulateJson {
         mesh: args.mesh.display().to_string(),
         collider: args.collider.name(),
@@ -283,16 +343,14 @@ pub fn run(args: Args) -> Result<(), AppError> {
         mass: args.mass,
         dt: protocol.engine.dt,
         seed: args.seed,
+        mass_from: if mass_from == MassFrom::Hull {
+            "hull"
+        } else {
+            "mesh"
+        },
         grasps: results,
+        timing_ms: (!args.output.no_timing).then(|| t0.elapsed().as_secs_f64() * 1e3),
+        warnings,
     };
-    let mut text = serde_json::to_string_pretty(&out)
-        .map_err(|e| AppError::Failure(format!("cannot serialise the result: {e}")))?;
-    text.push('\n');
-    if to_stdout {
-        print!("{text}");
-        Ok(())
-    } else {
-        std::fs::write(dest, text)
-            .map_err(|e| AppError::Failure(format!("cannot write JSON to {dest}: {e}")))
-    }
+    args.output.write_json(&out)
 }

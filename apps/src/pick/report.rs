@@ -111,8 +111,9 @@ impl PlacementJson {
     }
 }
 
-/// The execution part of a report: chosen, rejected, waypoints, gripper events.
-#[derive(Debug, Clone, Serialize)]
+/// The execution part of a report: chosen, rejected, waypoints, gripper events (all empty when
+/// nothing was executed).
+#[derive(Debug, Clone, Default, Serialize)]
 pub struct ExecutionJson {
     /// The grasp that completed, or null.
     pub chosen_grasp: Option<ChosenJson>,

@@ -85,7 +85,9 @@ pub struct PlanConfig {
     pub sampler: SamplerKind,
     /// Sample points for the pair sampler.
     pub points: PointSource,
-    /// N sample points (pair sampler).
+    /// N sample points (pair sampler). With [`PointSource::Vertices`] on a mesh of fewer than
+    /// N vertices, every vertex is used once (in a seeded random order) and the result says so
+    /// in its warnings: drawing with repetition would only add repeated pairs.
     pub samples: usize,
     /// Candidates per round.
     pub pairs: usize,
@@ -111,6 +113,9 @@ pub struct PlanConfig {
     pub max_width: f64,
     /// Both contacts at least this far above the table (m).
     pub min_height: f64,
+    /// Clearance the gripper keeps above the table (m): the complete check's table plane is
+    /// raised by it, so no roll brings a finger closer to the table than this.
+    pub table_clearance: f64,
     /// Rounds of sampling (the first included) before giving up.
     pub max_rounds: usize,
     /// How far down the ranking each round collision-checks.
@@ -124,7 +129,7 @@ pub struct PlanConfig {
 impl PlanConfig {
     /// The course's defaults for a metric: 1000 vertices, 500 pairs, top 5, 100 rolls, the
     /// complete check, mu 0.5, gamma 0.1, 8 facets, 0.25 kg, rho auto, Baxter's gripper and its
-    /// opening range, 0.03 m above the table, 5 rounds, seed 0.
+    /// opening range, contacts 0.03 m above the table, no table clearance, 5 rounds, seed 0.
     pub fn course(metric: MetricKind) -> Self {
         let gripper = ParallelGripper::baxter();
         let p = *gripper.params();
@@ -145,12 +150,28 @@ impl PlanConfig {
             min_width: p.opening_min,
             max_width: p.opening_max,
             min_height: 0.03,
+            table_clearance: 0.0,
             max_rounds: 5,
             check_depth: CheckDepth::UntilTop,
             seed: 0,
             gripper,
         }
     }
+}
+
+/// Clearance (m) the fingers keep above the table by default: Baxter's stated repeatability
+/// (+-5 mm) covers it, so a grasp planned at this margin does not touch the table when executed.
+pub const TABLE_CLEARANCE: f64 = 0.005;
+
+/// The lowest contact height above the table (m) at which the fingers can clear the table by
+/// `clearance` (m). A finger reaches `contact_depth` past its contact along the approach and
+/// half its width to either side of it, so approaching from above a contact needs
+/// `contact_depth` of height and approaching level needs `finger_width / 2`; the lower of the
+/// two passes the filter, and the complete check (its table raised by the clearance) rejects
+/// the rolls whose fingers would still come closer.
+pub fn min_height_for(gripper: &ParallelGripper, clearance: f64) -> f64 {
+    let p = gripper.params();
+    p.contact_depth.min(p.finger_width / 2.0) + clearance
 }
 
 /// A gripper whose opening range covers `[min_width, max_width]` (m): Baxter's own when it
@@ -160,6 +181,22 @@ impl PlanConfig {
 /// # Errors
 /// A message when the bounds are not `0 <= min < max`, finite.
 pub fn gripper_for(min_width: f64, max_width: f64) -> Result<(ParallelGripper, bool), String> {
+    let p = *ParallelGripper::baxter().params();
+    gripper_with(p.opening_min, p.opening_max, min_width, max_width)
+}
+
+/// Baxter's gripper with fingers that hold contacts `fingers_min..fingers_max` apart (m),
+/// widened to cover `[min_width, max_width]` (m) where those exceed the fingers' range.
+/// Returns the gripper and whether it had to be widened.
+///
+/// # Errors
+/// A message when the bounds are not `0 <= min < max`, finite.
+pub fn gripper_with(
+    fingers_min: f64,
+    fingers_max: f64,
+    min_width: f64,
+    max_width: f64,
+) -> Result<(ParallelGripper, bool), String> {
     if !(min_width.is_finite()
         && max_width.is_finite()
         && min_width >= 0.0
@@ -171,11 +208,12 @@ pub fn gripper_for(min_width: f64, max_width: f64) -> Result<(ParallelGripper, b
     }
     let baxter = ParallelGripper::baxter();
     let p = *baxter.params();
-    if min_width >= p.opening_min && max_width <= p.opening_max {
+    let widened = min_width < fingers_min || max_width > fingers_max;
+    if !widened && fingers_min == p.opening_min && fingers_max == p.opening_max {
         return Ok((baxter, false));
     }
-    let opening_min = min_width.min(p.opening_min);
-    let opening_max = max_width.max(p.opening_max);
+    let opening_min = min_width.min(fingers_min);
+    let opening_max = max_width.max(fingers_max);
     let params = GripperParams {
         opening_min,
         opening_max,
@@ -183,7 +221,7 @@ pub fn gripper_for(min_width: f64, max_width: f64) -> Result<(ParallelGripper, b
         ..p
     };
     ParallelGripper::new(params)
-        .map(|g| (g, true))
+        .map(|g| (g, widened))
         .map_err(|e| format!("no gripper for widths [{min_width}, {max_width}] m: {e}"))
 }
 
@@ -603,6 +641,17 @@ pub fn plan_with(
     let t = Instant::now();
     let samples = sample_points(mesh, cfg)?;
     counts.sampled = samples.len();
+    if cfg.sampler == SamplerKind::Pairs
+        && cfg.points == PointSource::Vertices
+        && samples.len() < cfg.samples
+    {
+        warnings.push(format!(
+            "samples: asked for {} vertices but the mesh has only {}; all {} were used once",
+            cfg.samples,
+            samples.len(),
+            samples.len()
+        ));
+    }
     timing.sample += ms(t);
 
     let table_z = mesh.lowest_z();
@@ -863,13 +912,13 @@ pub fn sample_points(
 ) -> Result<Vec<SurfaceSample>, PlanError> {
     Ok(match cfg.sampler {
         SamplerKind::Pairs => match cfg.points {
-            PointSource::Vertices => sample_vertices(mesh, cfg.samples, sub_seed(cfg.seed, 1))
-                .map_err(|e| {
-                    PlanError(format!(
-                        "--samples {}: {e} (pass a smaller --samples or --points surface)",
-                        cfg.samples
-                    ))
-                })?,
+            // Fewer vertices than asked for: all of them, once (see `PlanConfig::samples`).
+            PointSource::Vertices => sample_vertices(
+                mesh,
+                cfg.samples.min(mesh.vertices().len()),
+                sub_seed(cfg.seed, 1),
+            )
+            .map_err(|e| PlanError(format!("--samples {}: {e}", cfg.samples)))?,
             PointSource::Surface => sample_surface(mesh, cfg.samples, sub_seed(cfg.seed, 1)),
         },
         SamplerKind::Antipodal => Vec::new(),
@@ -923,6 +972,12 @@ fn validate(cfg: &PlanConfig) -> Result<(), PlanError> {
     if cfg.max_rounds == 0 {
         return bad("--max-rounds must be >= 1, got 0".into());
     }
+    if !(cfg.table_clearance.is_finite() && cfg.table_clearance >= 0.0) {
+        return bad(format!(
+            "--table-clearance must be finite and >= 0 (m), got {}",
+            cfg.table_clearance
+        ));
+    }
     if !(cfg.min_height.is_finite() && cfg.min_height >= 0.0) {
         return bad(format!(
             "--min-height must be finite and >= 0 (m), got {}",
@@ -964,7 +1019,7 @@ pub fn checks<'a>(
     let base = match cfg.collision {
         CollisionKind::Segments => Checks::segments(object),
         CollisionKind::Swept => Checks::complete(object)
-            .with_table(TablePlane::Height(table_z))
+            .with_table(TablePlane::Height(table_z + cfg.table_clearance))
             .map_err(|e| PlanError(format!("table: {e}")))?,
     };
     base.with_roll_count(cfg.orientations)
@@ -1093,5 +1148,85 @@ mod tests {
         };
         let e = plan_with(&mesh, &cfg(), &NoProgress, Some(&bad)).unwrap_err();
         assert!(e.0.contains("max_rolls and max_grasps must be >= 1"), "{e}");
+    }
+
+    #[test]
+    fn the_height_filter_follows_the_fingers() {
+        let baxter = ParallelGripper::baxter();
+        // Fingertips at the contacts: only the clearance is needed.
+        assert_eq!(min_height_for(&baxter, 0.005), 0.005);
+        // Fingertips 8 mm past the contacts: approaching level, half the 10 mm finger width.
+        let deep = ParallelGripper::new(GripperParams {
+            contact_depth: 0.008,
+            ..*baxter.params()
+        })
+        .unwrap();
+        assert!((min_height_for(&deep, 0.005) - 0.010).abs() < 1e-15);
+        let shallow = ParallelGripper::new(GripperParams {
+            contact_depth: 0.002,
+            ..*baxter.params()
+        })
+        .unwrap();
+        assert!((min_height_for(&shallow, 0.0) - 0.002).abs() < 1e-15);
+    }
+
+    #[test]
+    fn the_table_clearance_rejects_grasps_that_skim_the_table() {
+        // With no height filter and no clearance, some grasp comes lowest; a clearance 5 mm
+        // above it must keep every finger, and so every contact on a finger's pad (less its
+        // 1 mm depth), that far above the table.
+        let mesh = cylinder();
+        let table = mesh.lowest_z();
+        let lowest = |r: &PlanResult| {
+            r.grasps
+                .iter()
+                .flat_map(|g| g.candidate.contacts.iter().map(|c| c.p_OS.z))
+                .fold(f64::INFINITY, f64::min)
+        };
+        let low = PlanConfig {
+            min_height: 0.0,
+            ..cfg()
+        };
+        let skim = plan(&mesh, &low, &NoProgress).unwrap();
+        assert!(!skim.grasps.is_empty());
+        let clearance = lowest(&skim) - table + 0.005;
+        let cleared = plan(
+            &mesh,
+            &PlanConfig {
+                table_clearance: clearance,
+                ..low.clone()
+            },
+            &NoProgress,
+        )
+        .unwrap();
+        assert!(!cleared.grasps.is_empty());
+        assert!(
+            lowest(&cleared) >= table + clearance - 0.001 - 1e-9,
+            "lowest contact {} with the table at {table} and clearance {clearance}",
+            lowest(&cleared)
+        );
+        let bad = PlanConfig {
+            table_clearance: f64::NAN,
+            ..cfg()
+        };
+        let e = plan(&mesh, &bad, &NoProgress).unwrap_err();
+        assert!(e.0.contains("--table-clearance must be finite"), "{e}");
+    }
+
+    #[test]
+    fn fingers_widen_only_past_their_own_range() {
+        let (g, widened) = gripper_with(0.03, 0.075, 0.03, 0.075).unwrap();
+        assert!(!widened);
+        assert_eq!(
+            (g.params().opening_min, g.params().opening_max),
+            (0.03, 0.075)
+        );
+        let (g, widened) = gripper_with(0.03, 0.075, 0.02, 0.075).unwrap();
+        assert!(widened);
+        assert_eq!(g.params().opening_min, 0.02);
+        let (g, widened) = gripper_with(0.01, 0.04, 0.015, 0.035).unwrap();
+        assert!(!widened);
+        assert_eq!(g.params(), ParallelGripper::baxter().params());
+        assert!(gripper_with(0.01, 0.04, 0.05, 0.02).is_err());
     }
 }

@@ -114,3 +114,8 @@ pub fn pose_json(X: &nalgebra::Isometry3<f64>) -> String {
     })
     .to_string()
 }
+
+/// A camera as `locate-cube --camera` and `pick --camera` read it.
+pub fn camera_json(cam: &cube_vision::Camera) -> String {
+    serde_json::to_string(&cam.to_file_fields()).unwrap()
+}
