@@ -17,8 +17,19 @@ pub(crate) fn solve_lp(
 ) -> Result<Vec<f64>, MetricError> {
     let nvars = q.len();
     let nrows = b.len();
+    // `chunks_exact(0)` would panic, and a ragged `a` would make clarabel's `From` panic.
+    if nvars == 0 || nrows == 0 || a.len() != nrows * nvars {
+        return Err(MetricError::Numerical {
+            reason: format!(
+                "LP data of {} entries for {nrows} rows and {nvars} variables",
+                a.len()
+            ),
+        });
+    }
     let p = CscMatrix::new(nvars, nvars, vec![0; nvars + 1], Vec::new(), Vec::new());
-    let a = dense_to_csc(a, nrows, nvars);
+    let a = CscMatrix::from(a.chunks_exact(nvars));
+    // Not wrench-qp's settings: a plain LP keeps Clarabel's default infeasibility tolerances,
+    // k/t ratio and presolve.
     let settings = DefaultSettingsBuilder::default()
         .verbose(false)
         .tol_gap_abs(1e-10)
@@ -42,20 +53,43 @@ pub(crate) fn solve_lp(
     }
 }
 
-fn dense_to_csc(a: &[f64], nrows: usize, ncols: usize) -> CscMatrix<f64> {
-    let mut colptr = Vec::with_capacity(ncols + 1);
-    let mut rowval = Vec::new();
-    let mut nzval = Vec::new();
-    colptr.push(0);
-    for j in 0..ncols {
-        for r in 0..nrows {
-            let v = a[r * ncols + j];
-            if v != 0.0 {
-                rowval.push(r);
-                nzval.push(v);
-            }
-        }
-        colptr.push(rowval.len());
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn dense_rows_become_the_same_sparse_columns() {
+        // Clarabel's `From` replaced a local converter: pin column order, row order within a
+        // column and dropped zeros (including -0.0).
+        let a = [1.0, 0.0, 3.0, 2.0, -0.0, 0.0, 0.0, 4.0, 5.0];
+        let csc = CscMatrix::from(a.chunks_exact(3));
+        assert_eq!((csc.m, csc.n), (3, 3));
+        assert_eq!(csc.colptr, vec![0, 2, 3, 5]);
+        assert_eq!(csc.rowval, vec![0, 1, 2, 0, 2]);
+        assert_eq!(csc.nzval, vec![1.0, 2.0, 4.0, 3.0, 5.0]);
     }
-    CscMatrix::new(nrows, ncols, colptr, rowval, nzval)
+
+    #[test]
+    fn solves_a_small_lp_and_rejects_misshapen_data() {
+        // max x1 + x2 s.t. x1 + 2 x2 <= 4, 3 x1 + x2 <= 6, x >= 0: optimum (1.6, 1.2).
+        let q = [-1.0, -1.0];
+        let a = [1.0, 2.0, 3.0, 1.0, -1.0, 0.0, 0.0, -1.0];
+        let b = [4.0, 6.0, 0.0, 0.0];
+        let cones = [SupportedConeT::NonnegativeConeT(4)];
+        let x = solve_lp(&q, &a, &b, &cones).unwrap();
+        assert!(
+            (x[0] - 1.6).abs() < 1e-8 && (x[1] - 1.2).abs() < 1e-8,
+            "{x:?}"
+        );
+        for (q, a, b) in [
+            (&q[..], &a[..7], &b[..]),
+            (&[][..], &[][..], &b[..]),
+            (&q[..], &[][..], &[][..]),
+        ] {
+            assert!(matches!(
+                solve_lp(q, a, b, &cones),
+                Err(MetricError::Numerical { .. })
+            ));
+        }
+    }
 }

@@ -160,7 +160,10 @@ impl<'p> ClarabelSolver<'p> {
         let n = data.nvars;
         let p = CscMatrix::identity(n);
         let q = vec![0.0; n];
-        let a = dense_to_csc(&data.a, data.nrows, n);
+        // Every problem has at least one contact, so rows are never empty (`chunks_exact(0)`
+        // would panic); clarabel's `From` keeps each column's entries in row order, nonzeros only.
+        debug_assert!(n > 0 && data.a.len() == data.nrows * n);
+        let a = CscMatrix::from(data.a.chunks_exact(n));
         DefaultSolver::new(&p, &q, &a, &data.b, &data.cones, settings).map_err(|e| {
             QpError::Numerical {
                 reason: format!("Clarabel setup: {e}"),
@@ -345,22 +348,4 @@ fn circular_solution(grasp: &GraspMap, x: &[f64], s: &[f64], w: &Vector6<f64>) -
         max_violation,
         active,
     }
-}
-
-fn dense_to_csc(a: &[f64], nrows: usize, ncols: usize) -> CscMatrix<f64> {
-    let mut colptr = Vec::with_capacity(ncols + 1);
-    let mut rowval = Vec::new();
-    let mut nzval = Vec::new();
-    colptr.push(0);
-    for j in 0..ncols {
-        for r in 0..nrows {
-            let v = a[r * ncols + j];
-            if v != 0.0 {
-                rowval.push(r);
-                nzval.push(v);
-            }
-        }
-        colptr.push(rowval.len());
-    }
-    CscMatrix::new(nrows, ncols, colptr, rowval, nzval)
 }
