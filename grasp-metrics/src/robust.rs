@@ -11,7 +11,8 @@ use crate::epsilon::{EpsilonStatus, epsilon_l1};
 use crate::error::MetricError;
 use crate::grasp::Grasp;
 
-/// The two-sided 95% normal quantile used by [`wilson_interval`].
+/// The two-sided 95% normal quantile (the standard normal's 97.5% quantile), for
+/// [`wilson_interval`] and other 95% intervals.
 pub const Z_95: f64 = 1.959_963_984_540_054;
 
 /// Which force closure test decides each perturbed grasp.
@@ -94,25 +95,47 @@ pub struct RobustForceClosure {
     pub rho: f64,
 }
 
-/// The Wilson score interval for `successes` out of `trials` at normal quantile `z`
-/// (`(0, 1)` for no trials).
+/// The Wilson score interval for `successes` out of `trials` Bernoulli trials at normal
+/// quantile `z` (use [`Z_95`] for 95%): `(low, high)` within [0, 1]. Unlike the normal
+/// approximation it is not degenerate at 0 or `trials` successes.
+///
+/// Edge cases: `(0, 1)` for no trials; the low bound is exactly 0 at no successes and the
+/// high bound exactly 1 at all successes; `successes` above `trials` count as `trials`; the
+/// sign of `z` does not matter, and a `z` that is not finite gives `(0, 1)`.
 ///
 /// ```
 /// use grasp_metrics::{Z_95, wilson_interval};
 /// let (lo, hi) = wilson_interval(20, 20, Z_95);
 /// assert!((lo - 0.8389).abs() < 1e-4 && hi == 1.0);
+/// let (lo, hi) = wilson_interval(45, 50, Z_95);
+/// assert!((lo - 0.7864).abs() < 1e-4 && (hi - 0.9565).abs() < 1e-4);
 /// ```
 pub fn wilson_interval(successes: usize, trials: usize, z: f64) -> (f64, f64) {
-    if trials == 0 {
+    if trials == 0 || !z.is_finite() {
         return (0.0, 1.0);
     }
+    let successes = successes.min(trials);
+    let z = z.abs();
     let n = trials as f64;
     let p = successes as f64 / n;
     let z2 = z * z;
     let denom = 1.0 + z2 / n;
     let centre = (p + z2 / (2.0 * n)) / denom;
-    let half = z * (p * (1.0 - p) / n + z2 / (4.0 * n * n)).sqrt() / denom;
-    ((centre - half).max(0.0), (centre + half).min(1.0))
+    // This operation order is the one grasp-sim's success-rate intervals have always used,
+    // so their published values stay the same to the last bit.
+    let half = z / denom * (p * (1.0 - p) / n + z2 / (4.0 * n * n)).sqrt();
+    // The bounds at 0 and all successes are exactly 0 and 1; rounding would leave ~1e-17.
+    let lo = if successes == 0 {
+        0.0
+    } else {
+        (centre - half).max(0.0)
+    };
+    let hi = if successes == trials {
+        1.0
+    } else {
+        (centre + half).min(1.0)
+    };
+    (lo, hi)
 }
 
 /// Robust force closure as the course did: `N` perturbations (default 20), each contact moved

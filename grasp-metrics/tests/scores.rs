@@ -163,6 +163,43 @@ fn wilson_interval_values() {
 }
 
 #[test]
+fn wilson_matches_published_values() {
+    // Moved from grasp-sim, whose success rates use this interval: Wilson (1927) / Newcombe
+    // (1998) example: 0 of 10 -> (0, 0.2775).
+    let wilson_95 = |s, n| wilson_interval(s, n, Z_95);
+    let (lo, hi) = wilson_95(0, 10);
+    assert_eq!(lo, 0.0);
+    assert!((hi - 0.2775).abs() < 1e-4);
+    let (lo, hi) = wilson_95(10, 10);
+    assert!((lo - 0.7225).abs() < 1e-4 && hi == 1.0);
+    assert_eq!(wilson_95(0, 0), (0.0, 1.0));
+    // Symmetric: s of n mirrors n - s of n.
+    let (a, b) = wilson_95(13, 40);
+    let (c, d) = wilson_95(27, 40);
+    assert!((a - (1.0 - d)).abs() < 1e-15 && (b - (1.0 - c)).abs() < 1e-15);
+}
+
+#[test]
+fn wilson_interval_edge_cases() {
+    // The extreme bounds are exact for every n (plain rounding leaves 5.6e-17 at 0 of 3 and
+    // 1 - 1.1e-16 at 10 of 10).
+    for n in 1..500 {
+        assert_eq!(wilson_interval(0, n, Z_95).0, 0.0, "0 of {n}");
+        assert_eq!(wilson_interval(n, n, Z_95).1, 1.0, "{n} of {n}");
+    }
+    // More successes than trials count as all trials.
+    assert_eq!(wilson_interval(25, 20, Z_95), wilson_interval(20, 20, Z_95));
+    assert_eq!(wilson_interval(1, 0, Z_95), (0.0, 1.0));
+    // The quantile's sign does not matter; a quantile that is not finite says nothing.
+    assert_eq!(wilson_interval(7, 20, -Z_95), wilson_interval(7, 20, Z_95));
+    for z in [f64::NAN, f64::INFINITY, f64::NEG_INFINITY] {
+        assert_eq!(wilson_interval(7, 20, z), (0.0, 1.0), "{z}");
+    }
+    // z = 0: the interval shrinks to the rate.
+    assert_eq!(wilson_interval(5, 20, 0.0), (0.25, 0.25));
+}
+
+#[test]
 fn robust_force_closure_on_a_sphere() {
     let ball = Sphere::new(Point3::origin(), 0.05).unwrap();
     let g = sphere_antipodal(0.05, 0.5, 8, 0.005);

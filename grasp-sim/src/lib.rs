@@ -87,7 +87,7 @@ pub use object::{
     ObjectModel, Primitive,
 };
 pub use protocol::{Actuation, Engine, Noise, Protocol};
-pub use stats::{RankCorrelation, spearman, wilson_95};
+pub use stats::{RankCorrelation, spearman};
 pub use summary::{
     FailureCounts, HalfStepCheck, InvalidCounts, TrialSummary, run_trial, settle, simulate,
 };

@@ -1,41 +1,9 @@
-//! Statistics for success rates and for judging metrics against them.
+//! Statistics for judging metrics against simulated success rates (the success rates' Wilson
+//! intervals are grasp-metrics' [`grasp_metrics::wilson_interval`]).
+
+use grasp_metrics::Z_95;
 
 use crate::error::SimError;
-
-/// The 97.5 % quantile of the standard normal distribution.
-const Z_95: f64 = 1.959_963_984_540_054;
-
-/// Wilson score interval (95 %) for `successes` out of `n` Bernoulli trials: `(low, high)`,
-/// `(0, 1)` when `n = 0`. Unlike the normal approximation it stays inside [0, 1] and is not
-/// degenerate at 0 or n successes.
-///
-/// ```
-/// let (lo, hi) = grasp_sim::wilson_95(45, 50);
-/// assert!((lo - 0.7864).abs() < 1e-4 && (hi - 0.9565).abs() < 1e-4);
-/// ```
-pub fn wilson_95(successes: usize, n: usize) -> (f64, f64) {
-    if n == 0 {
-        return (0.0, 1.0);
-    }
-    let n_f = n as f64;
-    let p = successes.min(n) as f64 / n_f;
-    let z2 = Z_95 * Z_95;
-    let denom = 1.0 + z2 / n_f;
-    let centre = (p + z2 / (2.0 * n_f)) / denom;
-    let half = Z_95 / denom * (p * (1.0 - p) / n_f + z2 / (4.0 * n_f * n_f)).sqrt();
-    // The bounds at 0 and n successes are exactly 0 and 1; rounding would leave 1e-18.
-    let lo = if successes == 0 {
-        0.0
-    } else {
-        (centre - half).max(0.0)
-    };
-    let hi = if successes >= n {
-        1.0
-    } else {
-        (centre + half).min(1.0)
-    };
-    (lo, hi)
-}
 
 /// A Spearman rank correlation with its 95 % confidence interval.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -139,21 +107,6 @@ pub fn spearman(scores: &[f64], rates: &[f64]) -> Result<RankCorrelation, SimErr
 #[cfg(test)]
 mod tests {
     use super::*;
-
-    #[test]
-    fn wilson_matches_published_values() {
-        // Wilson (1927) / Newcombe (1998) example: 0 of 10 -> (0, 0.2775).
-        let (lo, hi) = wilson_95(0, 10);
-        assert_eq!(lo, 0.0);
-        assert!((hi - 0.2775).abs() < 1e-4);
-        let (lo, hi) = wilson_95(10, 10);
-        assert!((lo - 0.7225).abs() < 1e-4 && hi == 1.0);
-        assert_eq!(wilson_95(0, 0), (0.0, 1.0));
-        // Symmetric: s of n mirrors n - s of n.
-        let (a, b) = wilson_95(13, 40);
-        let (c, d) = wilson_95(27, 40);
-        assert!((a - (1.0 - d)).abs() < 1e-15 && (b - (1.0 - c)).abs() < 1e-15);
-    }
 
     #[test]
     fn spearman_handles_ties_monotone_maps_and_bad_input() {

@@ -1,5 +1,6 @@
 //! Many trials of one grasp: [`simulate`] and its [`TrialSummary`].
 
+use grasp_metrics::{Z_95, wilson_interval};
 use gripper_collision::ParallelGripper;
 use nalgebra::Isometry3;
 use rayon::prelude::*;
@@ -8,7 +9,6 @@ use crate::error::SimError;
 use crate::grasp::SimGrasp;
 use crate::object::ObjectModel;
 use crate::protocol::Protocol;
-use crate::stats::wilson_95;
 use crate::trial::{self, FailureMode, InvalidReason, Outcome, TrialRecord};
 
 /// How many valid trials failed, by mode.
@@ -123,7 +123,7 @@ impl TrialSummary {
             successes,
             trials,
             invalid: n_invalid,
-            wilson_95: wilson_95(successes, trials - n_invalid),
+            wilson_95: wilson_interval(successes, trials - n_invalid, Z_95),
             failure_modes: failures,
             invalid_reasons: invalid,
             mean_slip: (slip_n > 0).then(|| slip_sum / slip_n as f64),

@@ -1,8 +1,8 @@
 //! Invariants: rigid motion of the object frame, and the statistics' laws.
 
+use grasp_metrics::{Z_95, wilson_interval};
 use grasp_sim::{
     ColliderChoice, Noise, ObjectModel, Outcome, Protocol, SimGrasp, run_trial, settle, spearman,
-    wilson_95,
 };
 use gripper_collision::ParallelGripper;
 use mesh_sampling::{MeshSurface, RepairOptions, shapes};
@@ -71,6 +71,8 @@ proptest! {
 
     #[test]
     fn wilson_interval_contains_the_rate_and_narrows(s in 0usize..200, extra in 0usize..200) {
+        // The success rates' intervals are grasp-metrics' Wilson interval at Z_95.
+        let wilson_95 = |s, n| wilson_interval(s, n, Z_95);
         let n = s + extra;
         let (lo, hi) = wilson_95(s, n);
         prop_assert!(0.0 <= lo && lo <= hi && hi <= 1.0);
