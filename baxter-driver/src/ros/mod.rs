@@ -34,12 +34,18 @@
 //! # Ok::<(), baxter_driver::RobotError>(())
 //! ```
 
-mod backend;
+mod baxter;
+mod convert;
+mod link;
 mod master;
 pub mod msgs;
+mod options;
+mod robot_impl;
 mod sim_node;
+mod stream;
 pub mod tf;
 pub mod topics;
 
-pub use backend::{GripperConfig, RosBaxter, RosOptions, go_args};
+pub use baxter::RosBaxter;
+pub use options::{GripperConfig, RosOptions, go_args};
 pub use sim_node::{SimNodeOptions, run_sim, serve_sim};
