@@ -7,12 +7,8 @@ use std::hint::black_box;
 use criterion::{Criterion, criterion_group, criterion_main};
 use mesh_sampling::{LoadOptions, MeshSurface, RepairOptions};
 
-// The planner is binary-crate code; compile it into the bench directly.
-#[allow(dead_code, unused_imports)]
-#[path = "../src/planner/mod.rs"]
-mod planner;
-
-use planner::{MetricKind, NoProgress, PlanConfig, plan};
+use grasp_metrics::{Metric, SampledParams};
+use grasp_planner::{NoProgress, PlanConfig, plan, robust_force_closure};
 
 const PAWN: &str = concat!(
     env!("CARGO_MANIFEST_DIR"),
@@ -28,7 +24,14 @@ fn benches(c: &mut Criterion) {
         }
     };
     let mut g = c.benchmark_group("plan_pawn");
-    for metric in [MetricKind::RobustForceClosure, MetricKind::FerrariCanny] {
+    let metrics = [
+        ("robust-force-closure", robust_force_closure()),
+        (
+            "ferrari-canny",
+            Metric::FerrariCannySampled(SampledParams::default()),
+        ),
+    ];
+    for (name, metric) in metrics {
         let cfg = PlanConfig::course(metric);
         for threads in [1, 2] {
             let pool = rayon::ThreadPoolBuilder::new()
@@ -40,7 +43,7 @@ fn benches(c: &mut Criterion) {
                 .expect("plan");
             eprintln!(
                 "{} on {threads} thread(s): {} ({} grasps), {} rounds, {} scored, {} checked, stages sample {:.2} ms, score {:.2} ms, collision {:.2} ms",
-                metric.cli_name(),
+                name,
                 check.stop.name(),
                 check.grasps.len(),
                 check.counts.rounds,
@@ -50,7 +53,7 @@ fn benches(c: &mut Criterion) {
                 check.timing.score,
                 check.timing.collision
             );
-            g.bench_function(format!("{}_{threads}thread", metric.cli_name()), |b| {
+            g.bench_function(format!("{name}_{threads}thread"), |b| {
                 b.iter(|| pool.install(|| black_box(plan(&mesh, &cfg, &NoProgress).unwrap())))
             });
         }

@@ -10,7 +10,6 @@ mod error;
 pub mod inputs;
 mod locate_cube;
 mod pick;
-mod planner;
 
 use clap::{Parser, Subcommand};
 use error::AppError;

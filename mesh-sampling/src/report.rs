@@ -89,8 +89,49 @@ pub struct MeshReport {
     pub signed_volume: f64,
     /// Total surface area (m^2).
     pub surface_area: f64,
-    /// Bounding box after repair (m, frame O).
+    /// Bounding box after repair (m, frame O). With the `serde` feature it is written as two
+    /// report fields, `bbox_min` and `bbox_max`, keeping the report one flat record.
+    #[cfg_attr(feature = "serde", serde(flatten, with = "bbox_fields"))]
     pub bounding_box: BoundingBox,
+}
+
+/// The report's bounding box as the flat fields `bbox_min` and `bbox_max`: the report is read
+/// as one record of counts and sizes (the CLI's `mesh_report`), where a nested box would be the
+/// only sub-object. A `BoundingBox` on its own keeps its `min` and `max`.
+#[cfg(feature = "serde")]
+mod bbox_fields {
+    use nalgebra::Point3;
+    use serde::{Deserialize, Deserializer, Serialize, Serializer};
+
+    use super::BoundingBox;
+
+    #[derive(Serialize)]
+    struct Fields<'a> {
+        bbox_min: &'a Point3<f64>,
+        bbox_max: &'a Point3<f64>,
+    }
+
+    #[derive(Deserialize)]
+    struct OwnedFields {
+        bbox_min: Point3<f64>,
+        bbox_max: Point3<f64>,
+    }
+
+    pub(super) fn serialize<S: Serializer>(b: &BoundingBox, s: S) -> Result<S::Ok, S::Error> {
+        Fields {
+            bbox_min: &b.min,
+            bbox_max: &b.max,
+        }
+        .serialize(s)
+    }
+
+    pub(super) fn deserialize<'de, D: Deserializer<'de>>(d: D) -> Result<BoundingBox, D::Error> {
+        let f = OwnedFields::deserialize(d)?;
+        Ok(BoundingBox {
+            min: f.bbox_min,
+            max: f.bbox_max,
+        })
+    }
 }
 
 impl MeshReport {
@@ -238,5 +279,33 @@ mod tests {
         assert!((m.p_OC - Point3::new(0.5, 0.5, 2.0)).norm() < 1e-12);
         assert_eq!(m.volume, None);
         assert_eq!(m.inertia(1.0), None);
+    }
+}
+
+#[cfg(all(test, feature = "serde"))]
+mod serde_tests {
+    use crate::{MeshSurface, RepairOptions, shapes};
+    use nalgebra::Vector3;
+
+    #[test]
+    fn the_report_is_one_flat_record_and_round_trips() {
+        let raw = shapes::cuboid(Vector3::new(0.02, 0.04, 0.06)).unwrap();
+        let mesh = MeshSurface::from_raw(raw, &RepairOptions::default()).unwrap();
+        let report = *mesh.report();
+        let value = serde_json::to_value(report).unwrap();
+        let fields = value.as_object().unwrap();
+        assert!(!fields.contains_key("bounding_box"));
+        let max = &fields["bbox_max"];
+        let min = &fields["bbox_min"];
+        let size: Vec<f64> = (0..3)
+            .map(|i| max[i].as_f64().unwrap() - min[i].as_f64().unwrap())
+            .collect();
+        assert!((size[2] - 0.06).abs() < 1e-12, "{size:?}");
+        assert_eq!(fields["triangles"], 12);
+        let back: super::MeshReport = serde_json::from_value(value).unwrap();
+        assert_eq!(back, report);
+        // A bounding box on its own keeps its own field names.
+        let b = serde_json::to_value(report.bounding_box).unwrap();
+        assert!(b.get("min").is_some() && b.get("max").is_some());
     }
 }

@@ -11,15 +11,16 @@ use mesh_sampling::MeshSurface;
 use rayon::prelude::*;
 use serde::Serialize;
 
+use super::choices::{MetricArg, plan_error_message};
 use super::json::{MeshReportJson, p3};
 use super::plan::{Defaults, PlannerArgs, config, no_grasp_hint, stop_message};
 use super::progress::Bars;
 use super::simulate::ColliderArg;
 use super::{ModelArgs, OutputArgs, load_mesh};
 use crate::error::AppError;
-use crate::planner::{
-    MetricKind, PlanConfig, PlanError, Scorer, contact_model, draw_round, plan, sample_points,
-    sub_seed, wrench_space,
+use grasp_planner::{
+    PlanConfig, Scorer, contact_model, draw_round, plan, sample_points, sub_seed, with_seed,
+    wrench_space,
 };
 
 /// Arguments of `compare`.
@@ -115,7 +116,7 @@ pub struct AgreementJson {
     /// Metric order of the matrices.
     pub metrics: Vec<&'static str>,
     /// Spearman rank correlation of the "goodness" order (minimum friction negated), `null`
-    /// when a metric gives every candidate the same score.
+    /// when a metric gives every candidate the same score or the pool has fewer than four.
     pub spearman: Vec<Vec<Option<f64>>>,
     /// How many of the top-`top` pool candidates two metrics share.
     pub top_overlap: Vec<Vec<usize>>,
@@ -138,47 +139,18 @@ pub struct CompareJson {
     pub timing_ms: Option<f64>,
 }
 
-/// Average ranks (1-based) of the values, ties sharing their mean rank.
-pub fn ranks(v: &[f64]) -> Vec<f64> {
-    let mut idx: Vec<usize> = (0..v.len()).collect();
-    idx.sort_by(|&a, &b| v[a].total_cmp(&v[b]));
-    let mut out = vec![0.0; v.len()];
-    let mut i = 0;
-    while i < idx.len() {
-        let mut j = i;
-        while j + 1 < idx.len() && v[idx[j + 1]] == v[idx[i]] {
-            j += 1;
-        }
-        let r = (i + j) as f64 / 2.0 + 1.0;
-        for &k in &idx[i..=j] {
-            out[k] = r;
-        }
-        i = j + 1;
-    }
-    out
-}
-
-/// Spearman's rank correlation (Pearson on average ranks); `None` when either side is constant
-/// or there are fewer than two values.
-pub fn spearman(a: &[f64], b: &[f64]) -> Option<f64> {
-    if a.len() != b.len() || a.len() < 2 {
-        return None;
-    }
-    let (ra, rb) = (ranks(a), ranks(b));
-    let n = a.len() as f64;
-    let (ma, mb) = (ra.iter().sum::<f64>() / n, rb.iter().sum::<f64>() / n);
-    let (mut sab, mut saa, mut sbb) = (0.0, 0.0, 0.0);
-    for (x, y) in ra.iter().zip(&rb) {
-        sab += (x - ma) * (y - mb);
-        saa += (x - ma) * (x - ma);
-        sbb += (y - mb) * (y - mb);
-    }
-    (saa > 0.0 && sbb > 0.0).then(|| sab / (saa * sbb).sqrt())
+/// Spearman's rho between two metrics' goodness over the pool: grasp-sim's rank correlation
+/// (Pearson on average ranks) of the scores with failures ranked last; `None` when either side
+/// is constant or the pool holds fewer than four candidates.
+fn rank_agreement(a: &[f64], b: &[f64]) -> Option<f64> {
+    grasp_sim::spearman(&finite(a), &finite(b))
+        .ok()
+        .map(|c| c.rho)
 }
 
 /// The score as "goodness": higher is better for every metric (minimum friction negated,
 /// failures and infinities last).
-fn goodness(kind: MetricKind, s: Option<f64>) -> f64 {
+fn goodness(kind: MetricArg, s: Option<f64>) -> f64 {
     match s {
         Some(v) if v.is_finite() => {
             if kind.higher_is_better() {
@@ -191,15 +163,19 @@ fn goodness(kind: MetricKind, s: Option<f64>) -> f64 {
     }
 }
 
-fn scorers(mesh: &MeshSurface, cfg: &PlanConfig) -> Result<Vec<(MetricKind, Scorer)>, PlanError> {
-    let model = contact_model(cfg.mu, cfg.facets, cfg.gamma)?;
-    let space = wrench_space(mesh, cfg.rho)?;
-    MetricKind::ALL
+/// One scorer per metric, seeded as the planner seeds its own (so `compare` and `plan` agree).
+fn scorers(
+    mesh: &MeshSurface,
+    cfg: &PlanConfig,
+    mass: f64,
+) -> Result<Vec<(MetricArg, Scorer)>, String> {
+    let model = contact_model(cfg.mu, cfg.facets, cfg.gamma).map_err(|e| plan_error_message(&e))?;
+    let space = wrench_space(mesh, cfg.rho).map_err(|e| plan_error_message(&e))?;
+    MetricArg::ALL
         .iter()
         .map(|&k| {
-            Scorer::new(k, model, space, cfg.mass, sub_seed(cfg.seed, 2))
-                .map(|s| (k, s))
-                .map_err(|e| PlanError(format!("metric {}: {e}", k.cli_name())))
+            let metric = with_seed(k.metric(mass)?, sub_seed(cfg.seed, 2));
+            Ok((k, Scorer::new(metric, model, space)))
         })
         .collect()
 }
@@ -214,7 +190,7 @@ pub fn run(args: Args) -> Result<(), AppError> {
     let (base, _) = config(
         &args.model,
         &args.planner,
-        MetricKind::RobustForceClosure,
+        MetricArg::RobustForceClosure,
         Defaults::Course,
     )?;
     let mesh = load_mesh(&args.model)?;
@@ -224,7 +200,7 @@ pub fn run(args: Args) -> Result<(), AppError> {
         .file_stem()
         .map(|s| s.to_string_lossy().into_owned())
         .unwrap_or_default();
-    let scorers = scorers(&mesh, &base).map_err(|e| AppError::BadInput(e.0))?;
+    let scorers = scorers(&mesh, &base, args.model.mass).map_err(AppError::BadInput)?;
     let bars = Bars::new(args.output.quiet);
     let score_all = |c: &mesh_sampling::CandidateGrasp| -> BTreeMap<&'static str, Option<f64>> {
         scorers
@@ -244,12 +220,13 @@ pub fn run(args: Args) -> Result<(), AppError> {
     let mut any = false;
     // Why the last metric found nothing (the candidates, and so the reason, are the same for all).
     let mut hint = String::new();
-    for &kind in &MetricKind::ALL {
+    for &kind in &MetricArg::ALL {
         let cfg = PlanConfig {
-            metric: kind,
+            metric: kind.metric(args.model.mass).map_err(AppError::BadInput)?,
             ..base.clone()
         };
-        let result = plan(&mesh, &cfg, &bars).map_err(|e| AppError::BadInput(e.0))?;
+        let result =
+            plan(&mesh, &cfg, &bars).map_err(|e| AppError::BadInput(plan_error_message(&e)))?;
         stops.insert(kind.cli_name(), stop_message(&result, &cfg));
         any |= !result.grasps.is_empty();
         if result.grasps.is_empty() {
@@ -277,9 +254,10 @@ pub fn run(args: Args) -> Result<(), AppError> {
     };
 
     // The common pool: the planner's first round.
-    let samples = sample_points(&mesh, &base).map_err(|e| AppError::BadInput(e.0))?;
+    let samples =
+        sample_points(&mesh, &base).map_err(|e| AppError::BadInput(plan_error_message(&e)))?;
     let pool = draw_round(&mesh, &base, &samples, 0)
-        .map_err(|e| AppError::BadInput(e.0))?
+        .map_err(|e| AppError::BadInput(plan_error_message(&e)))?
         .grasps;
     let pool_scores: Vec<Vec<f64>> = scorers
         .iter()
@@ -305,7 +283,7 @@ pub fn run(args: Args) -> Result<(), AppError> {
         spearman: (0..n)
             .map(|i| {
                 (0..n)
-                    .map(|j| spearman(&finite(&pool_scores[i]), &finite(&pool_scores[j])))
+                    .map(|j| rank_agreement(&pool_scores[i], &pool_scores[j]))
                     .collect()
             })
             .collect(),
@@ -356,7 +334,7 @@ fn simulate_rows(
         .map_err(|e| AppError::BadInput(format!("--simulate: {e}")))?;
     let protocol = Protocol {
         trials: args.trials,
-        object_mass: cfg.mass,
+        object_mass: args.model.mass,
         half_step_rerun: false,
         ..Protocol::default()
     };
@@ -398,7 +376,7 @@ fn simulate_rows(
     for (row, &u) in table.iter_mut().zip(&of_row) {
         row.simulated = Some(sims[u]);
     }
-    let correlations = MetricKind::ALL
+    let correlations = MetricArg::ALL
         .iter()
         .map(|&kind| {
             let (scores, rates): (Vec<f64>, Vec<f64>) = distinct
@@ -433,7 +411,7 @@ fn simulate_rows(
     Ok(SimulationJson {
         trials: args.trials,
         collider: args.collider.name(),
-        mass: cfg.mass,
+        mass: args.model.mass,
         grasps: distinct.len(),
         correlations,
     })
@@ -557,12 +535,9 @@ mod tests {
     use super::*;
 
     #[test]
-    fn ranks_average_ties() {
-        assert_eq!(ranks(&[3.0, 1.0, 3.0, 2.0]), vec![3.5, 1.0, 3.5, 2.0]);
-    }
-
-    #[test]
     fn spearman_of_monotone_and_reversed_orders() {
+        // Average ranks with ties are pinned in grasp-sim's own tests.
+        let spearman = rank_agreement;
         let a = [1.0, 2.0, 3.0, 4.0];
         let b = [10.0, 20.0, 25.0, 100.0];
         assert!((spearman(&a, &b).unwrap() - 1.0).abs() < 1e-12);
@@ -572,5 +547,17 @@ mod tests {
         // One swap of neighbours among 4: 1 - 6 * 2 / (4 * 15) = 0.8.
         let d = [2.0, 1.0, 3.0, 4.0];
         assert!((spearman(&a, &d).unwrap() - 0.8).abs() < 1e-12);
+    }
+
+    #[test]
+    fn agreement_ranks_failures_last_and_needs_four_candidates() {
+        let a = [1.0, 2.0, 3.0, 4.0];
+        let failed = [f64::NEG_INFINITY, 2.0, f64::NAN, 4.0];
+        let last = [f64::MIN, 2.0, f64::MIN, 4.0];
+        assert_eq!(rank_agreement(&a, &failed), rank_agreement(&a, &last));
+        assert!(rank_agreement(&a, &failed).is_some());
+        assert_eq!(rank_agreement(&a[..3], &a[..3]), None);
+        assert_eq!(rank_agreement(&a, &a[..3]), None);
+        assert_eq!(rank_agreement(&a, &a), Some(1.0));
     }
 }

@@ -27,7 +27,7 @@ use crate::pick::motion::pointing_down;
 use crate::pick::report::{ExecutionJson, PlacementJson};
 use crate::pick::run::{PickSetup, pick_on};
 use crate::pick::svg::PathPicture;
-use crate::planner::{MetricKind, NoProgress, PlanConfig, SamplerKind, gripper_for, plan};
+use grasp_planner::{NoProgress, PlanConfig, Sampler, gripper_for, plan, robust_force_closure};
 
 /// Arguments of `demo`.
 #[derive(Debug, clap::Args)]
@@ -130,16 +130,19 @@ fn mesh(
         .map_err(|e| AppError::Failure(format!("built-in shape: {e}")))
 }
 
+/// The metric the demo ranks both objects by (the course's).
+const DEMO_METRIC: &str = "robust-force-closure";
+
 /// The planner configuration for the cube: the antipodal sampler on its 8-vertex mesh, and the
 /// later course years' finger range (0.03-0.075 m) because a 5 cm cube is wider than Baxter's
 /// default 0.04 m.
 pub fn cube_plan_config(seed: u64) -> Result<PlanConfig, AppError> {
-    let mut cfg = PlanConfig::course(MetricKind::RobustForceClosure);
-    let (gripper, _) = gripper_for(0.03, 0.075).map_err(AppError::Failure)?;
+    let mut cfg = PlanConfig::course(robust_force_closure());
+    let (gripper, _) = gripper_for(0.03, 0.075).map_err(|e| AppError::Failure(e.to_string()))?;
     cfg.gripper = gripper;
     cfg.min_width = 0.03;
     cfg.max_width = 0.075;
-    cfg.sampler = SamplerKind::Antipodal;
+    cfg.sampler = Sampler::Antipodal;
     cfg.pairs = 200;
     cfg.seed = seed;
     Ok(cfg)
@@ -356,10 +359,11 @@ pub fn run(args: Args) -> Result<(), AppError> {
 
     // Plan both.
     let t = Instant::now();
-    let mut pawn_cfg = PlanConfig::course(MetricKind::RobustForceClosure);
+    let mut pawn_cfg = PlanConfig::course(robust_force_closure());
     pawn_cfg.seed = args.seed;
     pawn_cfg.top = args.top;
-    let pawn_plan = plan(&pawn, &pawn_cfg, &NoProgress).map_err(|e| AppError::Failure(e.0))?;
+    let pawn_plan =
+        plan(&pawn, &pawn_cfg, &NoProgress).map_err(|e| AppError::Failure(e.to_string()))?;
     stages.push(StageJson {
         stage: "plan pawn",
         ms: ms(t),
@@ -368,7 +372,8 @@ pub fn run(args: Args) -> Result<(), AppError> {
     let t = Instant::now();
     let mut cube_cfg = cube_plan_config(args.seed)?;
     cube_cfg.top = args.top;
-    let cube_plan = plan(&cube, &cube_cfg, &NoProgress).map_err(|e| AppError::Failure(e.0))?;
+    let cube_plan =
+        plan(&cube, &cube_cfg, &NoProgress).map_err(|e| AppError::Failure(e.to_string()))?;
     stages.push(StageJson {
         stage: "plan cube",
         ms: ms(t),
@@ -411,7 +416,7 @@ pub fn run(args: Args) -> Result<(), AppError> {
     ];
     for (name, m, result, cfg, X_BO_used, X_BO_true, id) in targets {
         let t = Instant::now();
-        let grasps = from_plan(result, m, cfg).map_err(AppError::Failure)?;
+        let grasps = from_plan(result, cfg);
         let (detail, obj) = pick_object(
             &mut robot, &setup, name, &grasps, &X_BO_used, &X_BO_true, id,
         )?;
@@ -440,12 +445,12 @@ pub fn run(args: Args) -> Result<(), AppError> {
     let t = Instant::now();
     write(
         &args.out.join("pawn_grasps.svg"),
-        plan_picture(&pawn, &pawn_plan, &pawn_cfg).as_bytes(),
+        plan_picture(&pawn, &pawn_plan, &pawn_cfg, DEMO_METRIC).as_bytes(),
         &mut files,
     )?;
     write(
         &args.out.join("cube_grasps.svg"),
-        plan_picture(&cube, &cube_plan, &cube_cfg).as_bytes(),
+        plan_picture(&cube, &cube_plan, &cube_cfg, DEMO_METRIC).as_bytes(),
         &mut files,
     )?;
     write(

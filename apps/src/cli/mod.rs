@@ -1,6 +1,7 @@
 //! The grasp subcommands `plan`, `score` and `compare`, and what they share: mesh loading,
 //! the contact-model flags, JSON output and progress bars.
 
+pub mod choices;
 pub mod compare;
 pub mod demo;
 pub mod json;
@@ -17,7 +18,7 @@ use std::path::PathBuf;
 use mesh_sampling::{LoadOptions, MeshSurface, RepairOptions};
 
 use crate::error::AppError;
-use crate::planner::RhoChoice;
+use grasp_planner::RhoChoice;
 
 /// `--rho auto` or a length (m).
 pub fn parse_rho(s: &str) -> Result<RhoChoice, String> {

@@ -13,6 +13,7 @@ use mesh_sampling::MeshSurface;
 use nalgebra::{Isometry3, Point3, Vector3};
 use serde::Serialize;
 
+use super::choices::MetricArg;
 use super::json::rows4;
 use super::plan::{Defaults, PlannerArgs, config, no_grasp_hint, stop_message};
 use super::{ModelArgs, OutputArgs, load_mesh};
@@ -29,7 +30,6 @@ use crate::pick::report::{ExecutionJson, PlacementJson, RejectedJson, rejected_j
 use crate::pick::run::{PickRun, PickSetup, pick_on};
 use crate::pick::sequence::PlaceTarget;
 use crate::pick::svg::PathPicture;
-use crate::planner::MetricKind;
 
 /// Arguments of `pick`.
 #[derive(Debug, clap::Args)]
@@ -87,8 +87,8 @@ pub struct Args {
     #[arg(long)]
     pub grasps: Option<PathBuf>,
     /// Metric that ranks planned grasps (without --grasps).
-    #[arg(long, value_enum, default_value_t = MetricKind::RobustForceClosure)]
-    pub metric: MetricKind,
+    #[arg(long, value_enum, default_value_t = MetricArg::RobustForceClosure)]
+    pub metric: MetricArg,
     #[command(flatten)]
     pub planner: PlannerArgs,
     /// The arm that picks.

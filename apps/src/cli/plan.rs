@@ -6,13 +6,18 @@ use std::time::Instant;
 
 use serde::Serialize;
 
+use super::choices::{
+    CheckDepthArg, CollisionArg, MetricArg, PointsArg, SamplerArg, check_depth_name,
+    collision_name, plan_error_message, points_name, sampler_name,
+};
 use super::json::{GripperJson, MeshReportJson, p3, rows4, v3};
 use super::progress::Bars;
 use super::{ModelArgs, OutputArgs, load_mesh};
 use crate::error::AppError;
-use crate::planner::{
-    CheckDepth, CollisionKind, MetricKind, PlanConfig, PlanResult, PlanStop, PointSource,
-    RhoChoice, SamplerKind, TABLE_CLEARANCE, gripper_with, min_height_for, plan,
+use grasp_metrics::GraspMetric;
+use grasp_planner::{
+    PlanConfig, PlanResult, PlanStop, RhoChoice, TABLE_CLEARANCE, gripper_with, min_height_for,
+    plan,
 };
 
 /// Arguments of `plan`.
@@ -21,8 +26,8 @@ pub struct Args {
     #[command(flatten)]
     pub model: ModelArgs,
     /// Metric that ranks the candidates.
-    #[arg(long, value_enum, default_value_t = MetricKind::RobustForceClosure)]
-    pub metric: MetricKind,
+    #[arg(long, value_enum, default_value_t = MetricArg::RobustForceClosure)]
+    pub metric: MetricArg,
     #[command(flatten)]
     pub planner: PlannerArgs,
     /// Draw the selected grasps to this SVG file.
@@ -39,11 +44,11 @@ pub struct Args {
 #[derive(Debug, Clone, clap::Args)]
 pub struct PlannerArgs {
     /// Candidate sampler: random pairs of sample points (course) or antipodal rays.
-    #[arg(long, value_enum, default_value_t = SamplerKind::Pairs)]
-    pub sampler: SamplerKind,
+    #[arg(long, value_enum, default_value_t = SamplerArg::Pairs)]
+    pub sampler: SamplerArg,
     /// Sample points for the pair sampler: mesh vertices (course) or area-uniform points.
-    #[arg(long, value_enum, default_value_t = PointSource::Vertices)]
-    pub points: PointSource,
+    #[arg(long, value_enum, default_value_t = PointsArg::Vertices)]
+    pub points: PointsArg,
     /// Number of sample points N.
     #[arg(long, default_value_t = 1000)]
     pub samples: usize,
@@ -57,8 +62,8 @@ pub struct PlannerArgs {
     #[arg(long, default_value_t = 100)]
     pub orientations: usize,
     /// Collision check: the course's segments or the complete swept check with the table.
-    #[arg(long, value_enum, default_value_t = CollisionKind::Swept)]
-    pub collision: CollisionKind,
+    #[arg(long, value_enum, default_value_t = CollisionArg::Swept)]
+    pub collision: CollisionArg,
     /// Baxter's finger set: `narrow` (contacts 0.01-0.04 m apart, the course) or `wide`
     /// (0.03-0.075 m, the course's later years).
     #[arg(long, value_enum, default_value_t = Fingers::Narrow)]
@@ -83,8 +88,8 @@ pub struct PlannerArgs {
     /// How far down the ranking each round collision-checks: `top` is the course's rule (only
     /// the current top N; resample when they collide), `until-top` keeps checking the next
     /// best until N feasible grasps are found or the round's pool is exhausted.
-    #[arg(long, value_enum, default_value_t = CheckDepth::UntilTop)]
-    pub check_depth: CheckDepth,
+    #[arg(long, value_enum, default_value_t = CheckDepthArg::UntilTop)]
+    pub check_depth: CheckDepthArg,
 }
 
 /// `--fingers`: which of Baxter's finger sets is mounted.
@@ -240,15 +245,22 @@ pub struct PlanJson {
 pub fn config(
     m: &ModelArgs,
     pa: &PlannerArgs,
-    metric: MetricKind,
+    metric: MetricArg,
     defaults: Defaults,
 ) -> Result<(PlanConfig, bool), AppError> {
-    let mut cfg = PlanConfig::course(metric);
+    // Every command checks the mass, not only the gravity metric's: one convention for --mass.
+    if !(m.mass.is_finite() && m.mass > 0.0) {
+        return Err(AppError::BadInput(format!(
+            "--mass must be positive and finite (kg), got {}",
+            m.mass
+        )));
+    }
+    let mut cfg = PlanConfig::course(metric.metric(m.mass).map_err(AppError::BadInput)?);
     let (lo, hi) = pa.fingers.range();
     let min_width = pa.min_width.unwrap_or(lo);
     let max_width = pa.max_width.unwrap_or(hi);
-    let (gripper, widened) =
-        gripper_with(lo, hi, min_width, max_width).map_err(AppError::BadInput)?;
+    let (gripper, widened) = gripper_with(lo, hi, min_width, max_width)
+        .map_err(|e| AppError::BadInput(plan_error_message(&e)))?;
     let table_clearance = pa.table_clearance.unwrap_or(match defaults {
         Defaults::Physical => TABLE_CLEARANCE,
         Defaults::Course => cfg.table_clearance,
@@ -257,51 +269,26 @@ pub fn config(
         Defaults::Physical => min_height_for(&gripper, table_clearance),
         Defaults::Course => cfg.min_height,
     });
-    cfg.sampler = pa.sampler;
-    cfg.points = pa.points;
+    cfg.sampler = pa.sampler.sampler();
+    cfg.points = pa.points.source();
     cfg.samples = pa.samples;
     cfg.pairs = pa.pairs;
     cfg.top = pa.top;
     cfg.orientations = pa.orientations;
-    cfg.collision = pa.collision;
+    cfg.collision = pa.collision.check();
     cfg.mu = m.mu;
     cfg.gamma = m.gamma;
     cfg.facets = m.facets;
-    cfg.mass = m.mass;
     cfg.rho = m.rho;
     cfg.min_width = min_width;
     cfg.max_width = max_width;
     cfg.min_height = min_height;
     cfg.table_clearance = table_clearance;
     cfg.max_rounds = pa.max_rounds;
-    cfg.check_depth = pa.check_depth;
+    cfg.check_depth = pa.check_depth.depth();
     cfg.seed = m.seed;
     cfg.gripper = gripper;
     Ok((cfg, widened))
-}
-
-/// The CLI name of a sampler.
-pub fn sampler_name(s: SamplerKind) -> &'static str {
-    match s {
-        SamplerKind::Pairs => "pairs",
-        SamplerKind::Antipodal => "antipodal",
-    }
-}
-
-/// The CLI name of a point source.
-pub fn points_name(p: PointSource) -> &'static str {
-    match p {
-        PointSource::Vertices => "vertices",
-        PointSource::Surface => "surface",
-    }
-}
-
-/// The CLI name of a collision check.
-pub fn collision_name(c: CollisionKind) -> &'static str {
-    match c {
-        CollisionKind::Segments => "segments",
-        CollisionKind::Swept => "swept",
-    }
 }
 
 /// The stop reason in words.
@@ -383,10 +370,11 @@ pub fn run(args: Args) -> Result<(), AppError> {
     let mesh = load_mesh(&args.model)?;
     let load_ms = t0.elapsed().as_secs_f64() * 1e3;
     let bars = Bars::new(args.output.quiet);
-    let result = plan(&mesh, &cfg, &bars).map_err(|e| AppError::BadInput(e.0))?;
+    let result =
+        plan(&mesh, &cfg, &bars).map_err(|e| AppError::BadInput(plan_error_message(&e)))?;
     bars.finish();
     if args.svg.is_some() || args.png.is_some() {
-        let svg = super::svg::plan_picture(&mesh, &result, &cfg);
+        let svg = super::svg::plan_picture(&mesh, &result, &cfg, args.metric.cli_name());
         if let Some(path) = &args.svg {
             std::fs::write(path, &svg).map_err(|e| {
                 AppError::Failure(format!("cannot write SVG to {}: {e}", path.display()))
@@ -415,7 +403,7 @@ pub fn run(args: Args) -> Result<(), AppError> {
         params: ParamsJson {
             mesh: args.model.mesh.display().to_string(),
             scale: args.model.scale,
-            metric: cfg.metric.cli_name(),
+            metric: args.metric.cli_name(),
             sampler: sampler_name(cfg.sampler),
             points: points_name(cfg.points),
             samples: cfg.samples,
@@ -426,7 +414,7 @@ pub fn run(args: Args) -> Result<(), AppError> {
             mu: cfg.mu,
             gamma: cfg.gamma,
             facets: cfg.facets,
-            mass: cfg.mass,
+            mass: args.model.mass,
             rho: result.rho,
             rho_mode: match cfg.rho {
                 RhoChoice::Auto => "auto",
@@ -439,10 +427,7 @@ pub fn run(args: Args) -> Result<(), AppError> {
             fingers: args.planner.fingers.name(),
             table_z: result.table_z,
             max_rounds: cfg.max_rounds,
-            check_depth: match cfg.check_depth {
-                CheckDepth::Top => "top",
-                CheckDepth::UntilTop => "until-top",
-            },
+            check_depth: check_depth_name(cfg.check_depth),
             seed: cfg.seed,
             normalization: if cfg.metric.higher_is_better() {
                 "score / best score among all scored candidates"
@@ -510,7 +495,7 @@ pub fn run(args: Args) -> Result<(), AppError> {
 
 fn summary(args: &Args, j: &PlanJson) -> String {
     let mut s = String::new();
-    let r = &j.mesh_report;
+    let r = &j.mesh_report.report;
     let _ = writeln!(
         s,
         "{}: {} triangles, {}, {} boundary / {} non-manifold edges{}",

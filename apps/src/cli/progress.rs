@@ -6,7 +6,7 @@ use std::time::{Duration, Instant};
 
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
 
-use crate::planner::Progress;
+use grasp_planner::Progress;
 
 /// Runs shorter than this never show a bar.
 const DELAY: Duration = Duration::from_secs(1);

@@ -10,11 +10,11 @@ use mesh_sampling::{CandidateGrasp, MeshSurface};
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 
+use super::choices::plan_error_message;
 use super::json::{MeshReportJson, p3, v3};
 use super::{ModelArgs, OutputArgs, load_mesh};
 use crate::error::AppError;
-use crate::planner::metric::G;
-use crate::planner::{PlanError, RhoChoice, contact_model, sub_seed, wrench_space};
+use grasp_planner::{COURSE_GRAVITY, RhoChoice, contact_model, sub_seed, wrench_space};
 
 /// Arguments of `score`.
 #[derive(Debug, clap::Args)]
@@ -97,13 +97,13 @@ pub struct ScoreJson {
 ///
 /// # Errors
 /// A message for a bad mass.
-pub fn all_metrics(mass: f64, seed: u64) -> Result<Vec<Metric>, PlanError> {
+pub fn all_metrics(mass: f64, seed: u64) -> Result<Vec<Metric>, String> {
     let s = sub_seed(seed, 2);
-    let gravity = Gravity::new(mass, G).map_err(|e| PlanError(format!("--mass: {e}")))?;
+    let gravity = Gravity::new(mass, COURSE_GRAVITY).map_err(|e| format!("--mass: {e}"))?;
     Metric::NAMES
         .iter()
         .map(|name| {
-            let m = Metric::from_name(name).map_err(|e| PlanError(e.to_string()))?;
+            let m = Metric::from_name(name).map_err(|e| e.to_string())?;
             Ok(match m {
                 Metric::ForceClosureSpan(_) => Metric::ForceClosureSpan(SpanCertificate::Qp),
                 Metric::GravityResistance(_) => Metric::GravityResistance(gravity),
@@ -164,10 +164,12 @@ pub fn run(args: Args) -> Result<(), AppError> {
     let pairs = parse_grasps(&text)
         .map_err(|m| AppError::BadInput(format!("--grasps {}: {m}", args.grasps.display())))?;
     let m = &args.model;
-    let model = contact_model(m.mu, m.facets, m.gamma).map_err(|e| AppError::BadInput(e.0))?;
+    let model = contact_model(m.mu, m.facets, m.gamma)
+        .map_err(|e| AppError::BadInput(plan_error_message(&e)))?;
     let mesh = load_mesh(m)?;
-    let space = wrench_space(&mesh, m.rho).map_err(|e| AppError::BadInput(e.0))?;
-    let metrics = all_metrics(m.mass, m.seed).map_err(|e| AppError::BadInput(e.0))?;
+    let space =
+        wrench_space(&mesh, m.rho).map_err(|e| AppError::BadInput(plan_error_message(&e)))?;
+    let metrics = all_metrics(m.mass, m.seed).map_err(AppError::BadInput)?;
     let mut inputs = Vec::with_capacity(pairs.len());
     for (i, g) in pairs.iter().enumerate() {
         let (a, da) = project(&mesh, g[0], &format!("grasp {i} contact 0"))?;

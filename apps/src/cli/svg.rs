@@ -8,7 +8,7 @@ use std::fmt::Write as _;
 use mesh_sampling::MeshSurface;
 use nalgebra::{Isometry3, Point3, Vector3};
 
-use crate::planner::{PlanConfig, PlanResult, PlannedGrasp};
+use grasp_planner::{PlanConfig, PlanResult, PlannedGrasp};
 
 const PANEL: f64 = 360.0;
 const MARGIN: f64 = 24.0;
@@ -247,8 +247,13 @@ fn panel(
 }
 
 /// The picture of a planning result: one row per grasp (side view, top view); the bare mesh
-/// from above when no grasp was found.
-pub fn plan_picture(mesh: &MeshSurface, result: &PlanResult, cfg: &PlanConfig) -> String {
+/// from above when no grasp was found; `metric` is the ranking metric's name for the title.
+pub fn plan_picture(
+    mesh: &MeshSurface,
+    result: &PlanResult,
+    cfg: &PlanConfig,
+    metric: &str,
+) -> String {
     let rows = result.grasps.len().max(1);
     let (w, h) = (2.0 * PANEL, rows as f64 * (PANEL + TITLE) + 30.0);
     let mut s = String::new();
@@ -261,7 +266,7 @@ pub fn plan_picture(mesh: &MeshSurface, result: &PlanResult, cfg: &PlanConfig) -
         s,
         "<text x=\"8\" y=\"20\" font-family=\"sans-serif\" font-size=\"14\" font-weight=\"bold\">{} grasps, metric {}: contacts (red), closing axis (dashed), gripper (green)</text>",
         result.grasps.len(),
-        cfg.metric.cli_name()
+        metric
     );
     let top = View::new(Vector3::x(), Vector3::y());
     if result.grasps.is_empty() {

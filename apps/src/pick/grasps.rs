@@ -10,13 +10,11 @@ use super::motion::MotionPlanner;
 use super::pose::{MatrixJson, rigid_from_row_major};
 use super::run::{ArmScene, PickSetup};
 use super::sequence::SequenceParams;
-use gripper_collision::{Grasp, ObjectGeometry, check_rolls};
 use mesh_sampling::MeshSurface;
 
+use crate::cli::choices::plan_error_message;
 use crate::error::AppError;
-use crate::planner::{
-    NoProgress, PlanConfig, PlanResult, Reach, RollFilter, checks, plan, plan_with,
-};
+use grasp_planner::{NoProgress, PlanConfig, PlanResult, Reach, RollFilter, plan, plan_with};
 
 /// One grasp, in the object frame O.
 #[derive(Debug, Clone, PartialEq)]
@@ -35,43 +33,19 @@ pub struct GraspSpec {
 
 /// The grasps of a planning run, best first, each with its other collision-free rolls (the
 /// planner's own check, so every alternative passed the same test as `X_OG`).
-///
-/// # Errors
-/// A message when the mesh or the configuration cannot be checked (they planned, so this
-/// means the inputs changed).
-pub fn from_plan(
-    result: &PlanResult,
-    mesh: &MeshSurface,
-    cfg: &PlanConfig,
-) -> Result<Vec<GraspSpec>, String> {
-    let object = ObjectGeometry::from_triangles(mesh.vertices(), mesh.triangles())
-        .map_err(|e| format!("collision geometry: {e}"))?;
-    let checks = checks(&object, cfg, result.table_z).map_err(|e| e.0)?;
-    let n = cfg.orientations;
+pub fn from_plan(result: &PlanResult, cfg: &PlanConfig) -> Vec<GraspSpec> {
     result
         .grasps
         .iter()
-        .map(|g| {
-            let [a, b] = g.candidate.contacts;
-            let grasp = Grasp::new(a.p_OS, b.p_OS).map_err(|e| format!("grasp: {e}"))?;
-            let report = check_rolls(&grasp, &cfg.gripper, &checks);
-            let mut others: Vec<(usize, Isometry3<f64>)> = report
-                .rolls
-                .iter()
-                .enumerate()
-                .filter(|(i, r)| *i != g.roll_index && r.is_feasible())
-                .map(|(i, r)| {
-                    let d = i.abs_diff(g.roll_index);
-                    (d.min(n - d), r.X_OG)
-                })
-                .collect();
-            others.sort_by_key(|(d, _)| *d);
-            Ok(GraspSpec {
-                X_OG: g.X_OG,
-                width: Some(g.candidate.width),
-                score: Some(g.score),
-                other_rolls: others.into_iter().map(|(_, X)| X).collect(),
-            })
+        .map(|g| GraspSpec {
+            X_OG: g.X_OG,
+            width: Some(g.candidate.width),
+            score: Some(g.score),
+            other_rolls: g
+                .other_rolls(cfg.orientations)
+                .into_iter()
+                .map(|r| r.X_OG)
+                .collect(),
         })
         .collect()
 }
@@ -148,10 +122,10 @@ pub struct PickPlan {
 
 /// Plans grasps for picking the object at `X_BO` with `setup`'s arm. With `reach_check`, the
 /// planner's feasibility stage includes the arm ([`ReachCheck`] through
-/// [`crate::planner::plan_with`]), so the returned grasps are ones the arm can execute; when
+/// [`grasp_planner::plan_with`]), so the returned grasps are ones the arm can execute; when
 /// none passes, the course's grasps are returned instead (the executor then says why each is
 /// not executable, and the arm does not move). Without `reach_check` this is
-/// [`crate::planner::plan`]. `robot` supplies the other arm's configuration and the model; `None`
+/// [`grasp_planner::plan`]. `robot` supplies the other arm's configuration and the model; `None`
 /// uses a fresh simulated Baxter (the `sim` backend's start state).
 ///
 /// # Errors
@@ -166,8 +140,9 @@ pub fn plan_for_pick(
     reach_check: bool,
 ) -> Result<PickPlan, AppError> {
     let course = |note: Option<String>| -> Result<PickPlan, AppError> {
-        let result = plan(mesh, cfg, &NoProgress).map_err(|e| AppError::BadInput(e.0))?;
-        let grasps = from_plan(&result, mesh, cfg).map_err(AppError::Failure)?;
+        let result =
+            plan(mesh, cfg, &NoProgress).map_err(|e| AppError::BadInput(plan_error_message(&e)))?;
+        let grasps = from_plan(&result, cfg);
         Ok(PickPlan {
             result,
             grasps,
@@ -200,8 +175,8 @@ pub fn plan_for_pick(
         sequence: setup.sequence,
     };
     let reach = Reach::new(&filter);
-    let result =
-        plan_with(mesh, cfg, &NoProgress, Some(&reach)).map_err(|e| AppError::BadInput(e.0))?;
+    let result = plan_with(mesh, cfg, &NoProgress, Some(&reach))
+        .map_err(|e| AppError::BadInput(plan_error_message(&e)))?;
     let c = &result.counts;
     let note = format!(
         "reach check ({} arm): {} grasps checked, {} collide, {} unreachable, {} left unchecked",
@@ -216,7 +191,7 @@ pub fn plan_for_pick(
             "{note}; none reachable, so the course's grasps follow, each with why it is not executable"
         )));
     }
-    let grasps = from_plan(&result, mesh, cfg).map_err(AppError::Failure)?;
+    let grasps = from_plan(&result, cfg);
     Ok(PickPlan {
         result,
         grasps,

@@ -14,7 +14,7 @@ use nalgebra::{DVector, Isometry3, Translation3, UnitQuaternion, Vector3};
 
 use super::error::{PickError, Rejection};
 use super::sequence::{SequenceParams, WAYPOINTS};
-use crate::planner::sub_seed;
+use grasp_planner::sub_seed;
 
 /// Solver and timing parameters of the motion planning.
 #[derive(Debug, Clone, PartialEq)]

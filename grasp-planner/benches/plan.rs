@@ -1,0 +1,54 @@
+//! The planner with the course's defaults and the swept check on a generated 6 cm pawn (the
+//! course pawn's size): robust force closure and sampled Ferrari-Canny, on one and two rayon
+//! threads. apps/benches/plan_pawn.rs runs the same on the course's own pawn mesh.
+#![allow(missing_docs)]
+
+use std::hint::black_box;
+
+use criterion::{Criterion, criterion_group, criterion_main};
+use grasp_metrics::{Metric, SampledParams};
+use grasp_planner::{NoProgress, PlanConfig, PointSource, plan, robust_force_closure};
+use mesh_sampling::{MeshSurface, RepairOptions, shapes};
+
+fn benches(c: &mut Criterion) {
+    let raw = shapes::pawn(0.06, 48).expect("pawn");
+    let mesh = MeshSurface::from_raw(raw, &RepairOptions::default()).expect("mesh");
+    let mut g = c.benchmark_group("plan_generated_pawn");
+    let metrics = [
+        ("robust_force_closure", robust_force_closure()),
+        (
+            "ferrari_canny",
+            Metric::FerrariCannySampled(SampledParams::default()),
+        ),
+    ];
+    for (name, metric) in metrics {
+        let cfg = PlanConfig {
+            points: PointSource::Surface,
+            ..PlanConfig::course(metric)
+        };
+        for threads in [1, 2] {
+            let pool = rayon::ThreadPoolBuilder::new()
+                .num_threads(threads)
+                .build()
+                .expect("thread pool");
+            let r = pool
+                .install(|| plan(&mesh, &cfg, &NoProgress))
+                .expect("plan");
+            eprintln!(
+                "{name} on {threads} thread(s): {} ({} grasps), {} rounds, {} scored, {} checked",
+                r.stop.name(),
+                r.grasps.len(),
+                r.counts.rounds,
+                r.counts.scored,
+                r.counts.collision_checked
+            );
+            g.bench_function(format!("{name}_{threads}thread"), |b| {
+                b.iter(|| pool.install(|| black_box(plan(&mesh, &cfg, &NoProgress).unwrap())))
+            });
+        }
+    }
+    g.finish();
+}
+
+criterion_group!(plan_benches, benches);
+criterion_main!(plan_benches);

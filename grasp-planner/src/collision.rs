@@ -1,0 +1,64 @@
+//! The collision stage: the run's checks, a candidate's first feasible roll and all of them.
+
+use gripper_collision::{
+    Checks, Grasp, ObjectGeometry, ParallelGripper, TablePlane, check_rolls, first_feasible,
+};
+use mesh_sampling::CandidateGrasp;
+
+use crate::{CollisionCheck, PlanConfig, PlanError, Roll};
+
+/// The collision checks of the config, with the table at `table_z` (z in O, m) for the swept
+/// check, raised by [`PlanConfig::table_clearance`].
+///
+/// # Errors
+/// [`PlanError::Table`] or [`PlanError::Orientations`] when gripper-collision refuses them.
+pub fn checks<'a>(
+    object: &'a ObjectGeometry,
+    cfg: &PlanConfig,
+    table_z: f64,
+) -> Result<Checks<'a>, PlanError> {
+    let base = match cfg.collision {
+        CollisionCheck::Segments => Checks::segments(object),
+        CollisionCheck::Swept => Checks::complete(object)
+            .with_table(TablePlane::Height(table_z + cfg.table_clearance))
+            .map_err(PlanError::Table)?,
+    };
+    base.with_roll_count(cfg.orientations)
+        .map_err(PlanError::Orientations)
+}
+
+/// The first collision-free roll of a candidate (`n` = the checks' roll count), or `None`.
+pub fn check(
+    candidate: &CandidateGrasp,
+    gripper: &ParallelGripper,
+    checks: &Checks<'_>,
+    n: usize,
+) -> Option<Roll> {
+    let grasp = Grasp::new(candidate.contacts[0].p_OS, candidate.contacts[1].p_OS).ok()?;
+    let (theta, X_OG) = first_feasible(&grasp, gripper, checks)?;
+    let index = (theta * n as f64 / std::f64::consts::TAU).round() as usize;
+    Some(Roll { index, theta, X_OG })
+}
+
+/// Every collision-free roll of a candidate, in roll-index order (empty when its width is
+/// outside the gripper's range or its contacts coincide).
+pub fn collision_free_rolls(
+    candidate: &CandidateGrasp,
+    gripper: &ParallelGripper,
+    checks: &Checks<'_>,
+) -> Vec<Roll> {
+    let Ok(grasp) = Grasp::new(candidate.contacts[0].p_OS, candidate.contacts[1].p_OS) else {
+        return Vec::new();
+    };
+    check_rolls(&grasp, gripper, checks)
+        .rolls
+        .iter()
+        .enumerate()
+        .filter(|(_, r)| r.is_feasible())
+        .map(|(index, r)| Roll {
+            index,
+            theta: r.theta,
+            X_OG: r.X_OG,
+        })
+        .collect()
+}

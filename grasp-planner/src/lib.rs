@@ -1,0 +1,67 @@
+//! A seeded, deterministic two-finger grasp planner.
+//!
+//! Sample N points on a mesh (vertices or area-uniform), draw candidate contact pairs (or
+//! antipodal candidates) that pass the table-height and width filter, score them with one
+//! [`grasp_metrics::Metric`], take the top k, check each over n roll angles with the gripper's
+//! collision check, drop the infeasible ones and draw, score and re-rank another batch until k
+//! feasible grasps exist or the round limit is hit. A [`RollFilter`] lets a robot take part in
+//! feasibility ([`plan_with`] and [`Reach`]): a grasp then counts only if the robot can execute
+//! one of its collision-free rolls.
+//!
+//! Frames: O is the object's mesh frame (z up, the table at the mesh's lowest z), G the grasp
+//! frame of [`gripper_collision::Grasp::frame_O`] (z the approach, y the closing axis, origin
+//! at the contacts' midpoint). Units are SI (m, rad, kg).
+//!
+//! ```
+//! use grasp_planner::{NoProgress, PlanConfig, PointSource, plan, robust_force_closure};
+//! use mesh_sampling::{MeshSurface, RepairOptions, shapes};
+//!
+//! // A 3.2 cm wide, 9 cm tall cylinder standing on the table (z = 0 in O).
+//! let raw = shapes::cylinder(0.016, 0.09, 48)?;
+//! let mesh = MeshSurface::from_raw(raw, &RepairOptions::default())?;
+//! let cfg = PlanConfig {
+//!     points: PointSource::Surface,
+//!     pairs: 200,
+//!     ..PlanConfig::course(robust_force_closure())
+//! };
+//! let result = plan(&mesh, &cfg, &NoProgress)?;
+//! assert_eq!(result.grasps.len(), 5);
+//! let best = &result.grasps[0];
+//! // Contacts within the fingers' range, every returned roll collision-free.
+//! assert!(best.candidate.width >= 0.01 && best.candidate.width <= 0.04);
+//! assert!(best.rolls.iter().any(|r| r.index == best.roll_index));
+//! // Same seed, same grasps.
+//! let again = plan(&mesh, &cfg, &NoProgress)?;
+//! assert_eq!(again.grasps[0].X_OG, best.X_OG);
+//! # Ok::<(), Box<dyn std::error::Error>>(())
+//! ```
+
+mod collision;
+mod config;
+mod error;
+mod gripper;
+mod plan;
+mod progress;
+mod reach;
+mod result;
+mod sampling;
+mod score;
+mod seed;
+
+pub use collision::{check, checks, collision_free_rolls};
+pub use config::{
+    CheckDepth, CollisionCheck, PlanConfig, PointSource, RhoChoice, Sampler, robust_force_closure,
+};
+pub use error::PlanError;
+pub use gripper::{TABLE_CLEARANCE, gripper_for, gripper_with, min_height_for};
+pub use plan::{plan, plan_with};
+pub use progress::{NoProgress, Progress};
+pub use reach::{Reach, RollFilter};
+pub use result::{PlanCounts, PlanResult, PlanStop, PlanTiming, PlannedGrasp, Roll};
+pub use sampling::{draw_round, sample_points};
+pub use score::{COURSE_GRAVITY, Scorer, contact_model, normalize, with_seed, wrench_space};
+pub use seed::sub_seed;
+
+#[cfg(doctest)]
+#[doc = include_str!("../README.md")]
+pub struct ReadmeDoctests;

@@ -1,0 +1,464 @@
+//! The planning loop: draw, score, rank, check, repeat.
+//!
+//! Everything random derives from one seed through [`sub_seed`], and every parallel step keeps
+//! input order, so the result does not depend on the number of threads.
+
+use std::collections::HashSet;
+use std::time::Instant;
+
+use grasp_metrics::GraspMetric;
+use gripper_collision::{GripperCollisionError, ObjectGeometry};
+use mesh_sampling::{CandidateGrasp, MeshSurface, StopReason};
+use rayon::prelude::*;
+
+use crate::collision::{check, checks, collision_free_rolls};
+use crate::reach::{Checked, reach_candidates};
+use crate::{
+    CheckDepth, PlanConfig, PlanCounts, PlanError, PlanResult, PlanStop, PlanTiming, PlannedGrasp,
+    PointSource, Progress, Reach, RhoChoice, Roll, Sampler, Scorer, contact_model, draw_round,
+    normalize, sample_points, sub_seed, with_seed, wrench_space,
+};
+
+/// `a` ranks before `b`: better score first, ties by draw order.
+fn better(a: (f64, usize), b: (f64, usize), higher: bool) -> std::cmp::Ordering {
+    let by_score = if higher {
+        b.0.total_cmp(&a.0)
+    } else {
+        a.0.total_cmp(&b.0)
+    };
+    by_score.then(a.1.cmp(&b.1))
+}
+
+/// The candidate's identity across rounds: its two contact points, order-free, bit-exact.
+fn key(c: &CandidateGrasp) -> [u64; 6] {
+    let a = c.contacts[0].p_OS.coords;
+    let b = c.contacts[1].p_OS.coords;
+    let ka = [a.x.to_bits(), a.y.to_bits(), a.z.to_bits()];
+    let kb = [b.x.to_bits(), b.y.to_bits(), b.z.to_bits()];
+    let (lo, hi) = if ka <= kb { (ka, kb) } else { (kb, ka) };
+    [lo[0], lo[1], lo[2], hi[0], hi[1], hi[2]]
+}
+
+fn ms(t: Instant) -> f64 {
+    t.elapsed().as_secs_f64() * 1e3
+}
+
+struct Scored {
+    candidate: CandidateGrasp,
+    score: f64,
+    round: usize,
+    /// `None` unchecked, `Some(None)` infeasible, `Some(Some(roll))` feasible at `roll`.
+    feasible: Option<Option<Roll>>,
+}
+
+/// Indices of the pool's candidates that `keep` accepts, best first (ties by index).
+fn ranked(pool: &[Scored], higher: bool, keep: impl Fn(&Scored) -> bool) -> Vec<usize> {
+    let mut order: Vec<usize> = (0..pool.len()).filter(|&i| keep(&pool[i])).collect();
+    order.sort_by(|&a, &b| better((pool[a].score, a), (pool[b].score, b), higher));
+    order
+}
+
+/// Not collision-rejected (unchecked or feasible).
+fn not_rejected(s: &Scored) -> bool {
+    !matches!(s.feasible, Some(None))
+}
+
+/// Checked and feasible.
+fn is_feasible(s: &Scored) -> bool {
+    matches!(s.feasible, Some(Some(_)))
+}
+
+/// How many of the top `n` non-rejected candidates of the pool are checked feasible.
+fn top_feasible(pool: &[Scored], n: usize, higher: bool) -> usize {
+    ranked(pool, higher, not_rejected)
+        .iter()
+        .take(n)
+        .filter(|&&i| is_feasible(&pool[i]))
+        .count()
+}
+
+/// Candidates collision-checked per batch when checking down the ranking (a multiple of the
+/// usual thread counts; fixed so that counts are deterministic).
+const CHECK_BATCH: usize = 8;
+
+/// Runs the planner on `mesh` (the course's behaviour: feasible means collision-free).
+///
+/// # Errors
+/// [`PlanError`] for parameters the planner or the crates below it refuse (bad mu, too few
+/// samples, widths outside the gripper, ...).
+pub fn plan(
+    mesh: &MeshSurface,
+    cfg: &PlanConfig,
+    progress: &dyn Progress,
+) -> Result<PlanResult, PlanError> {
+    plan_with(mesh, cfg, progress, None)
+}
+
+/// Runs the planner on `mesh`; with `reach`, a grasp is feasible only when the robot can
+/// execute one of its collision-free rolls (the returned `X_OG` is that roll), so the top
+/// grasps are the robot's reachable ones. `plan_with(.., None)` is [`plan`].
+///
+/// # Errors
+/// [`PlanError`] for parameters the crates refuse (bad mu, too few vertices, ...), or a
+/// reach option out of range.
+pub fn plan_with(
+    mesh: &MeshSurface,
+    cfg: &PlanConfig,
+    progress: &dyn Progress,
+    reach: Option<&Reach<'_>>,
+) -> Result<PlanResult, PlanError> {
+    let t_all = Instant::now();
+    validate(cfg)?;
+    if let Some(r) = reach
+        && (r.max_rolls == 0
+            || r.max_grasps == 0
+            || !r.min_separation_rad.is_finite()
+            || r.min_separation_rad < 0.0)
+    {
+        return Err(PlanError::Invalid {
+            field: "reach",
+            expected: "max_rolls >= 1, max_grasps >= 1 and min_separation_rad >= 0 (rad)",
+            got: format!("{r:?}"),
+        });
+    }
+    let mut reach_used = 0usize;
+    let model = contact_model(cfg.mu, cfg.facets, cfg.gamma)?;
+    let space = wrench_space(mesh, cfg.rho)?;
+    let scorer = Scorer::new(with_seed(cfg.metric, sub_seed(cfg.seed, 2)), model, space);
+    let higher = cfg.metric.higher_is_better();
+    let mut timing = PlanTiming::default();
+    let mut counts = PlanCounts::default();
+    let mut warnings = Vec::new();
+
+    let t = Instant::now();
+    let samples = sample_points(mesh, cfg)?;
+    counts.sampled = samples.len();
+    if cfg.sampler == Sampler::Pairs
+        && cfg.points == PointSource::Vertices
+        && samples.len() < cfg.samples
+    {
+        warnings.push(format!(
+            "samples: asked for {} vertices but the mesh has only {}; all {} were used once",
+            cfg.samples,
+            samples.len(),
+            samples.len()
+        ));
+    }
+    timing.sample += ms(t);
+
+    let table_z = mesh.lowest_z();
+    // The collision geometry (parry's BVH over the mesh, a few ms on the pawn) is built on one
+    // thread while the first round is scored on the others; its error, if any, is reported
+    // when the first check needs it, as before.
+    let build = || ObjectGeometry::from_triangles(mesh.vertices(), mesh.triangles());
+    let mut object: Option<Result<ObjectGeometry, GripperCollisionError>> = None;
+    let mut pool: Vec<Scored> = Vec::new();
+    let mut seen: HashSet<[u64; 6]> = HashSet::new();
+    let mut stop = PlanStop::RoundLimit;
+    let mut first_error: Option<String> = None;
+
+    for round in 0..cfg.max_rounds {
+        counts.rounds = round + 1;
+        // Draw this round's candidates.
+        let t = Instant::now();
+        let drawn = draw_round(mesh, cfg, &samples, round)?;
+        counts.draws += drawn.draws;
+        let r = drawn.rejected;
+        let rej = &mut counts.rejected;
+        rej.too_low += r.too_low;
+        rej.width += r.width;
+        rej.repeated += r.repeated;
+        rej.missed += r.missed;
+        rej.outside_cone += r.outside_cone;
+        counts.filtered += r.too_low + r.width + r.repeated + r.missed + r.outside_cone;
+        let accepted = drawn.grasps.len();
+        let fresh: Vec<CandidateGrasp> = drawn
+            .grasps
+            .into_iter()
+            .filter(|c| seen.insert(key(c)))
+            .collect();
+        let exhausted = drawn.stop == StopReason::BudgetExhausted;
+        counts.duplicates += accepted - fresh.len();
+        timing.sample += ms(t);
+        if exhausted && round == 0 && fresh.is_empty() {
+            warnings.push(format!(
+                "no candidate passed the filter in {} draws (widths [{}, {}] m, {} m above the table)",
+                drawn.draws, cfg.min_width, cfg.max_width, cfg.min_height
+            ));
+        }
+
+        // Score them.
+        let t = Instant::now();
+        progress.stage("scoring", fresh.len() as u64);
+        let score_all = || -> Vec<Result<f64, String>> {
+            fresh
+                .par_iter()
+                .map(|c| {
+                    let s = scorer.score(c, mesh);
+                    progress.inc(1);
+                    s
+                })
+                .collect()
+        };
+        let scores = if object.is_none() && !fresh.is_empty() {
+            let (built, scores) = rayon::join(build, score_all);
+            object = Some(built);
+            scores
+        } else {
+            score_all()
+        };
+        for (c, s) in fresh.into_iter().zip(scores) {
+            counts.scored += 1;
+            match s {
+                Ok(score) => pool.push(Scored {
+                    candidate: c,
+                    score,
+                    round,
+                    feasible: None,
+                }),
+                Err(e) => {
+                    counts.score_errors += 1;
+                    first_error.get_or_insert(e);
+                }
+            }
+        }
+        timing.score += ms(t);
+
+        // Rank the pool (rejected grasps excluded) and check the unchecked among the top; with
+        // `UntilTop`, repeat down the ranking until the top N are all feasible or the pool
+        // runs out. Batches have a fixed size so the counts do not depend on the thread count.
+        let t = Instant::now();
+        let mut feasible;
+        loop {
+            let order = ranked(&pool, higher, not_rejected);
+            let top = &order[..order.len().min(cfg.top)];
+            feasible = top.iter().filter(|&&i| is_feasible(&pool[i])).count();
+            let unchecked: Vec<usize> = match cfg.check_depth {
+                CheckDepth::Top => top
+                    .iter()
+                    .copied()
+                    .filter(|&i| pool[i].feasible.is_none())
+                    .collect(),
+                // Past the top N too: at the usual rejection rates they are needed next.
+                CheckDepth::UntilTop if feasible < top.len() => order
+                    .iter()
+                    .copied()
+                    .filter(|&i| pool[i].feasible.is_none())
+                    .take(cfg.top.max(CHECK_BATCH))
+                    .collect(),
+                CheckDepth::UntilTop => Vec::new(),
+            };
+            if unchecked.is_empty() {
+                break;
+            }
+            let object = object
+                .get_or_insert_with(build)
+                .as_ref()
+                .map_err(|e| PlanError::CollisionGeometry(e.clone()))?;
+            let checks = checks(object, cfg, table_z)?;
+            progress.stage("collision", unchecked.len() as u64);
+            let n = cfg.orientations;
+            let results: Vec<Checked> = match reach {
+                None => unchecked
+                    .par_iter()
+                    .map(|&i| {
+                        let r = match check(&pool[i].candidate, &cfg.gripper, &checks, n) {
+                            Some(f) => Checked::Feasible(f),
+                            None => Checked::Collides,
+                        };
+                        progress.inc(1);
+                        r
+                    })
+                    .collect(),
+                Some(r) => {
+                    // Collision checks first; the reach budget is then handed out in ranking
+                    // order to the grasps with collision-free rolls, so which grasps are
+                    // reach-checked does not depend on the thread count.
+                    let free: Vec<Result<Vec<Roll>, Checked>> = unchecked
+                        .par_iter()
+                        .map(|&i| {
+                            let f =
+                                reach_candidates(&pool[i].candidate, &cfg.gripper, &checks, n, r);
+                            progress.inc(1);
+                            f
+                        })
+                        .collect();
+                    let mut allowed = Vec::with_capacity(free.len());
+                    for f in &free {
+                        let ok = f.is_ok() && reach_used < r.max_grasps;
+                        if f.is_ok() {
+                            if reach_used == r.max_grasps {
+                                warnings.push(format!(
+                                    "the reach check's budget of {} grasps was used up; later candidates were not checked",
+                                    r.max_grasps
+                                ));
+                            }
+                            reach_used += 1;
+                        }
+                        if ok {
+                            counts.reach_checked += 1;
+                        }
+                        allowed.push(ok);
+                    }
+                    free.into_par_iter()
+                        .zip(allowed)
+                        .map(|(f, ok)| match f {
+                            Err(c) => c,
+                            Ok(_) if !ok => Checked::Unchecked,
+                            Ok(rolls) => rolls
+                                .into_iter()
+                                .find(|roll| r.filter.accept(&roll.X_OG))
+                                .map_or(Checked::Unreachable, Checked::Feasible),
+                        })
+                        .collect()
+                }
+            };
+            for (&i, r) in unchecked.iter().zip(results) {
+                counts.collision_checked += 1;
+                pool[i].feasible = Some(match r {
+                    Checked::Feasible(f) => Some(f),
+                    Checked::Collides => {
+                        counts.collision_rejected += 1;
+                        None
+                    }
+                    Checked::Unreachable => {
+                        counts.reach_rejected += 1;
+                        None
+                    }
+                    Checked::Unchecked => {
+                        counts.reach_unchecked += 1;
+                        None
+                    }
+                });
+            }
+            if cfg.check_depth == CheckDepth::Top {
+                feasible = top_feasible(&pool, cfg.top, higher);
+                break;
+            }
+        }
+        timing.collision += ms(t);
+        if feasible >= cfg.top {
+            stop = PlanStop::FoundTop;
+            break;
+        }
+        // Further rounds could only add unchecked (unreachable) candidates.
+        if reach.is_some_and(|r| reach_used >= r.max_grasps) {
+            break;
+        }
+        if exhausted {
+            stop = PlanStop::CandidatesExhausted;
+            break;
+        }
+    }
+
+    if let Some(e) = first_error {
+        warnings.push(format!(
+            "{} of {} candidates could not be scored and were dropped; first error: {e}",
+            counts.score_errors, counts.scored
+        ));
+    }
+    let best = pool
+        .iter()
+        .map(|s| s.score)
+        .min_by(|&a, &b| better((a, 0), (b, 0), higher))
+        .unwrap_or(0.0);
+    let mut order = ranked(&pool, higher, is_feasible);
+    order.truncate(cfg.top);
+    // Every collision-free roll of the returned grasps, so callers that execute them need not
+    // rebuild the geometry to find alternatives (a few grasps: the pool's checks stopped at
+    // the first feasible roll).
+    let t = Instant::now();
+    let all_rolls: Vec<Vec<Roll>> = match &object {
+        Some(Ok(object)) if !order.is_empty() => {
+            let checks = checks(object, cfg, table_z)?;
+            order
+                .par_iter()
+                .map(|&i| collision_free_rolls(&pool[i].candidate, &cfg.gripper, &checks))
+                .collect()
+        }
+        _ => vec![Vec::new(); order.len()],
+    };
+    timing.collision += ms(t);
+    let grasps = order
+        .into_iter()
+        .zip(all_rolls)
+        .filter_map(|(i, rolls)| {
+            let s = &pool[i];
+            let roll = s.feasible.flatten()?;
+            Some(PlannedGrasp {
+                candidate: s.candidate,
+                score: s.score,
+                normalized_score: normalize(s.score, best, higher),
+                roll_index: roll.index,
+                theta: roll.theta,
+                X_OG: roll.X_OG,
+                rolls,
+                round: s.round,
+            })
+        })
+        .collect();
+    timing.planning = ms(t_all);
+    Ok(PlanResult {
+        grasps,
+        stop,
+        counts,
+        timing,
+        rho: space.rho(),
+        table_z,
+        warnings,
+    })
+}
+
+fn validate(cfg: &PlanConfig) -> Result<(), PlanError> {
+    let bad = |field: &'static str, expected: &'static str, got: String| {
+        Err(PlanError::Invalid {
+            field,
+            expected,
+            got,
+        })
+    };
+    if cfg.samples < 2 && cfg.sampler == Sampler::Pairs {
+        return bad("samples", ">= 2", cfg.samples.to_string());
+    }
+    if cfg.pairs == 0 {
+        return bad("pairs", ">= 1", "0".into());
+    }
+    if cfg.top == 0 {
+        return bad("top", ">= 1", "0".into());
+    }
+    if cfg.orientations == 0 {
+        return bad("orientations", ">= 1", "0".into());
+    }
+    if cfg.max_rounds == 0 {
+        return bad("max_rounds", ">= 1", "0".into());
+    }
+    if !(cfg.table_clearance.is_finite() && cfg.table_clearance >= 0.0) {
+        return bad(
+            "table_clearance",
+            "finite and >= 0 (m)",
+            cfg.table_clearance.to_string(),
+        );
+    }
+    if !(cfg.min_height.is_finite() && cfg.min_height >= 0.0) {
+        return bad(
+            "min_height",
+            "finite and >= 0 (m)",
+            cfg.min_height.to_string(),
+        );
+    }
+    if let RhoChoice::Value(v) = cfg.rho
+        && !(v.is_finite() && v > 0.0)
+    {
+        return bad("rho", "positive and finite (m) or auto", v.to_string());
+    }
+    let p = cfg.gripper.params();
+    if !(cfg.min_width >= p.opening_min && cfg.max_width <= p.opening_max) {
+        return Err(PlanError::WidthsOutsideGripper {
+            min_width: cfg.min_width,
+            max_width: cfg.max_width,
+            opening_min: p.opening_min,
+            opening_max: p.opening_max,
+        });
+    }
+    Ok(())
+}

@@ -1,0 +1,326 @@
+//! The planner's stages one by one, its errors, and its invariants (rigid motion, threads,
+//! seeds), on generated meshes.
+
+use grasp_metrics::{GraspMetric, Metric};
+use grasp_planner::*;
+use gripper_collision::ObjectGeometry;
+use mesh_sampling::{MeshSurface, RepairOptions, shapes};
+use nalgebra::{Isometry3, Translation3, Vector3};
+use proptest::prelude::*;
+
+fn cylinder() -> MeshSurface {
+    let raw = shapes::cylinder(0.016, 0.09, 48).unwrap();
+    MeshSurface::from_raw(raw, &RepairOptions::default()).unwrap()
+}
+
+/// A quick configuration: area-uniform points (the generated cylinder has few vertices),
+/// fewer pairs and rolls than the course so each test plans in milliseconds.
+fn quick() -> PlanConfig {
+    PlanConfig {
+        points: PointSource::Surface,
+        pairs: 150,
+        orientations: 36,
+        ..PlanConfig::course(robust_force_closure())
+    }
+}
+
+#[test]
+fn every_returned_roll_is_collision_free_and_the_chosen_one_is_the_first() {
+    let mesh = cylinder();
+    let cfg = quick();
+    let result = plan(&mesh, &cfg, &NoProgress).unwrap();
+    assert_eq!(result.stop, PlanStop::FoundTop);
+    assert_eq!(result.stop.name(), "found_top");
+    assert_eq!(result.grasps.len(), cfg.top);
+    let object = ObjectGeometry::from_triangles(mesh.vertices(), mesh.triangles()).unwrap();
+    let checks = checks(&object, &cfg, result.table_z).unwrap();
+    for g in &result.grasps {
+        let rolls = collision_free_rolls(&g.candidate, &cfg.gripper, &checks);
+        let indices = |r: &[Roll]| r.iter().map(|r| r.index).collect::<Vec<_>>();
+        assert_eq!(indices(&g.rolls), indices(&rolls));
+        assert!(g.rolls.iter().zip(&rolls).all(|(a, b)| a.X_OG == b.X_OG));
+        // Without a roll filter the chosen roll is the first collision-free one.
+        let first = check(&g.candidate, &cfg.gripper, &checks, cfg.orientations).unwrap();
+        assert_eq!((first.index, first.X_OG), (g.roll_index, g.X_OG));
+        assert_eq!(g.rolls[0].index, g.roll_index);
+        let n = cfg.orientations;
+        let others = g.other_rolls(n);
+        assert_eq!(others.len(), g.rolls.len() - 1);
+        let dist = |r: &Roll| {
+            let d = r.index.abs_diff(g.roll_index);
+            d.min(n - d)
+        };
+        assert!(others.iter().all(|r| r.index != g.roll_index));
+        assert!(others.windows(2).all(|w| dist(&w[0]) <= dist(&w[1])));
+        // Each roll's frame closes along the contacts' axis (G's y) at their midpoint.
+        let [a, b] = g.candidate.contacts;
+        let mid = nalgebra::center(&a.p_OS, &b.p_OS);
+        for r in &g.rolls {
+            assert!((r.X_OG.translation.vector - mid.coords).norm() < 1e-12);
+            let y = r.X_OG.rotation * Vector3::y();
+            assert!(y.cross(&(b.p_OS - a.p_OS)).norm() < 1e-9 * g.candidate.width.max(1.0));
+        }
+    }
+    // Ranked best first, normalised against the best scored candidate.
+    assert!(result.grasps.windows(2).all(|w| w[0].score >= w[1].score));
+    assert!(result.grasps.iter().all(|g| g.normalized_score <= 1.0));
+}
+
+#[test]
+fn bad_configurations_name_their_field() {
+    let mesh = cylinder();
+    let cases: Vec<(&str, PlanConfig)> = vec![
+        (
+            "samples",
+            PlanConfig {
+                samples: 1,
+                ..quick()
+            },
+        ),
+        (
+            "pairs",
+            PlanConfig {
+                pairs: 0,
+                ..quick()
+            },
+        ),
+        ("top", PlanConfig { top: 0, ..quick() }),
+        (
+            "orientations",
+            PlanConfig {
+                orientations: 0,
+                ..quick()
+            },
+        ),
+        (
+            "max_rounds",
+            PlanConfig {
+                max_rounds: 0,
+                ..quick()
+            },
+        ),
+        (
+            "table_clearance",
+            PlanConfig {
+                table_clearance: f64::NAN,
+                ..quick()
+            },
+        ),
+        (
+            "min_height",
+            PlanConfig {
+                min_height: -0.01,
+                ..quick()
+            },
+        ),
+        (
+            "rho",
+            PlanConfig {
+                rho: RhoChoice::Value(0.0),
+                ..quick()
+            },
+        ),
+    ];
+    for (field, cfg) in cases {
+        let e = plan(&mesh, &cfg, &NoProgress).unwrap_err();
+        assert_eq!(e.field(), Some(field), "{e}");
+        assert!(e.to_string().starts_with(field), "{e}");
+    }
+    let wide = PlanConfig {
+        max_width: 0.2,
+        ..quick()
+    };
+    let e = plan(&mesh, &wide, &NoProgress).unwrap_err();
+    assert!(
+        matches!(e, PlanError::WidthsOutsideGripper { opening_max, .. } if opening_max == 0.04)
+    );
+    for (mu, facets) in [(-0.5, 8), (0.5, 2)] {
+        let e = plan(
+            &mesh,
+            &PlanConfig {
+                mu,
+                facets,
+                ..quick()
+            },
+            &NoProgress,
+        )
+        .unwrap_err();
+        assert!(matches!(e, PlanError::ContactModel(_)), "{e}");
+        assert_eq!(e.field(), None);
+    }
+}
+
+#[test]
+fn a_mesh_with_fewer_vertices_than_samples_uses_each_once_and_says_so() {
+    let raw = shapes::cuboid(Vector3::new(0.03, 0.03, 0.05)).unwrap();
+    let mesh = MeshSurface::from_raw(raw, &RepairOptions::default()).unwrap();
+    let cfg = PlanConfig {
+        sampler: Sampler::Pairs,
+        points: PointSource::Vertices,
+        min_height: 0.0,
+        ..quick()
+    };
+    let samples = sample_points(&mesh, &cfg).unwrap();
+    assert_eq!(samples.len(), mesh.vertices().len());
+    let mut seen: Vec<_> = samples.iter().map(|s| s.p_OS).collect();
+    seen.sort_by(|a, b| {
+        a.coords
+            .as_slice()
+            .partial_cmp(b.coords.as_slice())
+            .unwrap()
+    });
+    seen.dedup();
+    assert_eq!(seen.len(), mesh.vertices().len(), "each vertex once");
+    let result = plan(&mesh, &cfg, &NoProgress).unwrap();
+    assert_eq!(result.counts.sampled, mesh.vertices().len());
+    let n = mesh.vertices().len();
+    assert!(
+        result.warnings.iter().any(|w| w.contains(&format!(
+            "asked for 1000 vertices but the mesh has only {n}"
+        ))),
+        "{:?}",
+        result.warnings
+    );
+    // The antipodal sampler needs no sample points.
+    let antipodal = PlanConfig {
+        sampler: Sampler::Antipodal,
+        ..cfg
+    };
+    assert!(sample_points(&mesh, &antipodal).unwrap().is_empty());
+}
+
+#[test]
+fn a_round_draws_filtered_candidates_from_its_own_seed() {
+    let mesh = cylinder();
+    let cfg = PlanConfig {
+        min_height: 0.02,
+        ..quick()
+    };
+    let samples = sample_points(&mesh, &cfg).unwrap();
+    assert_eq!(samples.len(), cfg.samples);
+    let table = mesh.lowest_z();
+    let r0 = draw_round(&mesh, &cfg, &samples, 0).unwrap();
+    assert_eq!(r0.grasps.len(), cfg.pairs);
+    for c in &r0.grasps {
+        assert!(
+            c.width >= cfg.min_width && c.width <= cfg.max_width,
+            "{}",
+            c.width
+        );
+        assert!(
+            c.contacts
+                .iter()
+                .all(|p| p.p_OS.z - table >= cfg.min_height)
+        );
+    }
+    let again = draw_round(&mesh, &cfg, &samples, 0).unwrap();
+    let r1 = draw_round(&mesh, &cfg, &samples, 1).unwrap();
+    let firsts = |c: &mesh_sampling::Candidates| c.grasps[0].contacts[0].p_OS;
+    assert_eq!(firsts(&r0), firsts(&again));
+    assert_ne!(firsts(&r0), firsts(&r1));
+}
+
+#[test]
+fn the_scorer_is_the_metric_on_the_candidate_as_a_grasp() {
+    let mesh = cylinder();
+    let cfg = quick();
+    let model = contact_model(cfg.mu, cfg.facets, cfg.gamma).unwrap();
+    let space = wrench_space(&mesh, RhoChoice::Auto).unwrap();
+    // Auto rho is the largest distance from the centre of mass to the surface: on a
+    // 1.6 cm x 9 cm cylinder standing at z = 0, the rim's sqrt(0.016^2 + 0.045^2).
+    assert!(
+        (space.rho() - (0.016f64.hypot(0.045))).abs() < 1e-6,
+        "{}",
+        space.rho()
+    );
+    assert_eq!(
+        wrench_space(&mesh, RhoChoice::Value(0.07)).unwrap().rho(),
+        0.07
+    );
+    assert!(matches!(
+        wrench_space(&mesh, RhoChoice::Value(-1.0)),
+        Err(PlanError::WrenchSpace(_))
+    ));
+    let samples = sample_points(&mesh, &cfg).unwrap();
+    let pool = draw_round(&mesh, &cfg, &samples, 0).unwrap().grasps;
+    let scorer = Scorer::new(Metric::Epsilon, model, space);
+    assert_eq!(scorer.metric(), &Metric::Epsilon);
+    for c in pool.iter().take(20) {
+        let direct = Metric::Epsilon
+            .score(&scorer.grasp(c).unwrap(), Some(&mesh))
+            .unwrap();
+        assert_eq!(scorer.score(c, &mesh).unwrap(), direct);
+    }
+}
+
+#[test]
+fn the_result_does_not_depend_on_the_thread_count_and_follows_the_seed() {
+    let mesh = cylinder();
+    let cfg = quick();
+    let on = |threads: usize, cfg: &PlanConfig| {
+        rayon::ThreadPoolBuilder::new()
+            .num_threads(threads)
+            .build()
+            .unwrap()
+            .install(|| plan(&mesh, cfg, &NoProgress).unwrap())
+    };
+    let frames = |r: &PlanResult| r.grasps.iter().map(|g| g.X_OG).collect::<Vec<_>>();
+    let one = on(1, &cfg);
+    let two = on(2, &cfg);
+    assert_eq!(frames(&one), frames(&two));
+    assert_eq!(one.counts.scored, two.counts.scored);
+    let other = on(2, &PlanConfig { seed: 1, ..cfg });
+    assert_ne!(frames(&one), frames(&other));
+}
+
+#[test]
+fn the_height_filter_and_gripper_come_from_the_fingers() {
+    let (baxter, widened) = gripper_for(0.01, 0.04).unwrap();
+    assert!(!widened);
+    let h = min_height_for(&baxter, TABLE_CLEARANCE);
+    let p = baxter.params();
+    assert_eq!(h, p.contact_depth.min(p.finger_width / 2.0) + 0.005);
+    let (wide, widened) = gripper_for(0.03, 0.075).unwrap();
+    assert!(widened);
+    assert_eq!(wide.params().opening_max, 0.075);
+    assert!(matches!(
+        gripper_for(0.04, 0.01),
+        Err(PlanError::InvalidWidths { .. })
+    ));
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig { cases: 6, ..ProptestConfig::default() })]
+
+    /// Planning is frame-free: moving the mesh moves the grasps with it (same contacts, same
+    /// scores, same rolls), because the table and every sample move along. Translations hold
+    /// for the course's metric; a turn about the table's normal holds for the line test (robust
+    /// force closure's perturbations are drawn along O's axes, so a turned object sees other
+    /// perturbations under the same seed).
+    #[test]
+    fn grasps_move_with_the_mesh(
+        dx in -0.5f64..0.5, dy in -0.5f64..0.5, dz in -0.2f64..0.2, yaw in -3.1f64..3.1,
+    ) {
+        let mesh = cylinder();
+        let shift = Isometry3::translation(dx, dy, dz);
+        let turn = Isometry3::from_parts(
+            Translation3::new(dx, dy, dz),
+            nalgebra::UnitQuaternion::from_axis_angle(&Vector3::z_axis(), yaw),
+        );
+        let line = PlanConfig { metric: Metric::ForceClosureLine, ..quick() };
+        for (X_AO, cfg) in [(shift, quick()), (turn, line)] {
+            let moved = mesh.transformed(&X_AO);
+            let a = plan(&mesh, &cfg, &NoProgress).unwrap();
+            let b = plan(&moved, &cfg, &NoProgress).unwrap();
+            prop_assert_eq!(a.grasps.len(), b.grasps.len());
+            prop_assert!((a.table_z + dz - b.table_z).abs() < 1e-12);
+            for (ga, gb) in a.grasps.iter().zip(&b.grasps) {
+                prop_assert_eq!(ga.score, gb.score);
+                prop_assert_eq!(ga.roll_index, gb.roll_index);
+                let X = X_AO * ga.X_OG;
+                prop_assert!((X.translation.vector - gb.X_OG.translation.vector).norm() < 1e-9);
+                prop_assert!(X.rotation.angle_to(&gb.X_OG.rotation) < 1e-9);
+            }
+        }
+    }
+}
