@@ -9,8 +9,13 @@ use nalgebra::{Isometry3, Matrix3, Translation3, UnitQuaternion, Vector3, Vector
 use proptest::prelude::*;
 use wrench_qp::{ClarabelSolver, FrictionCone, Outcome, Problem, Tolerance};
 
+/// 96 cases per property; `PROPTEST_CASES` overrides it for a longer hunt.
 fn config() -> ProptestConfig {
-    ProptestConfig::with_cases(96)
+    let cases = std::env::var("PROPTEST_CASES")
+        .ok()
+        .and_then(|s| s.parse().ok())
+        .unwrap_or(96);
+    ProptestConfig::with_cases(cases)
 }
 
 /// Whether the dedicated answer is far enough from the feasibility boundary for an
@@ -44,10 +49,20 @@ proptest! {
         let c = c.unwrap();
         prop_assert_eq!(d.is_feasible(), c.is_feasible(), "dedicated {:?} clarabel {:?}", d, c);
         if let (Some(a), Some(b)) = (d.solution(), c.solution()) {
+            // Clarabel can stop at reduced accuracy (AlmostSolved) on ill-conditioned grasps,
+            // a few 1e-6 above the optimum. Its alpha is still a feasible point, and the
+            // minimiser a of |alpha|^2 over a convex set satisfies |b|^2 >= |a|^2 + |b - a|^2
+            // for every feasible b: so a is never worse than b, and |b - a| is bounded by
+            // b's own excess, plus the 1e-6 agreement asked of two optimal answers.
             let scale = 1.0 + a.alpha.iter().fold(0.0f64, |m, v| m.max(v.abs()));
-            for (x, y) in a.alpha.iter().zip(&b.alpha) {
-                prop_assert!((x - y).abs() <= 1e-6 * scale, "{} vs {}", x, y);
-            }
+            let sq = |v: &[f64]| v.iter().map(|x| x * x).sum::<f64>();
+            let (na, nb) = (sq(&a.alpha), sq(&b.alpha));
+            // Both answers meet their constraints only to ~1e-9 relative, which moves |alpha|^2
+            // by as much.
+            prop_assert!(na <= nb * (1.0 + 1e-8) + 1e-12, "dedicated |a|^2 {} > clarabel {}", na, nb);
+            let dist = a.alpha.iter().zip(&b.alpha).map(|(x, y)| (x - y) * (x - y)).sum::<f64>().sqrt();
+            let bound = (nb - na).max(0.0).sqrt() + 1e-6 * scale;
+            prop_assert!(dist <= bound, "|a - b| {} > {} (|a|^2 {}, |b|^2 {})", dist, bound, na, nb);
         }
     }
 
