@@ -1,12 +1,12 @@
 //! gripper-collision on the real course pawn (12,240 triangles): all 100 roll angles of one
-//! antipodal grasp, with the course's segment check and the complete swept check.
-//! Targets (issue 5, medians): segment check <= 0.5 ms, complete check <= 5 ms.
+//! antipodal grasp, with the course's segment check and the swept check.
+//! Targets (issue 5, medians): segment check <= 0.5 ms, swept check <= 5 ms.
 
 use std::hint::black_box;
 
 use criterion::{Criterion, criterion_group, criterion_main};
 use gripper_collision::{
-    Checks, Grasp, ObjectGeometry, ParallelGripper, check_rolls, count_colliding_rolls,
+    Checks, ContactPair, ObjectGeometry, ParallelGripper, check_rolls, count_colliding_rolls,
 };
 use mesh_sampling::{
     AntipodalSampling, CandidateFilter, LoadOptions, MeshSurface, RepairOptions, sample_antipodal,
@@ -30,14 +30,14 @@ fn benches(c: &mut Criterion) {
     let settings = AntipodalSampling::new(CandidateFilter::new(0.01, 0.04), 0.5, 1);
     let candidates = sample_antipodal(&mesh, &settings, 7).unwrap();
     let pair = &candidates.grasps[0];
-    let grasp = Grasp::new(pair.contacts[0].p_OS, pair.contacts[1].p_OS).unwrap();
+    let grasp = ContactPair::new(pair.contacts[0].p_OS, pair.contacts[1].p_OS).unwrap();
     let segments = Checks::segments(&object);
-    let complete = Checks::complete(&object);
+    let swept = Checks::swept(&object);
     eprintln!(
-        "course pawn: {} triangles, width {:.4} m, feasible rolls: complete {}, segments {}",
+        "course pawn: {} triangles, width {:.4} m, feasible rolls: swept {}, segments {}",
         object.num_triangles(),
         pair.width,
-        check_rolls(&grasp, &gripper, &complete).feasible_count(),
+        check_rolls(&grasp, &gripper, &swept).feasible_count(),
         check_rolls(&grasp, &gripper, &segments).feasible_count()
     );
 
@@ -45,11 +45,11 @@ fn benches(c: &mut Criterion) {
     g.bench_function("segment_check_report", |b| {
         b.iter(|| check_rolls(black_box(&grasp), &gripper, &segments))
     });
-    g.bench_function("complete_check_report", |b| {
-        b.iter(|| check_rolls(black_box(&grasp), &gripper, &complete))
+    g.bench_function("swept_check_report", |b| {
+        b.iter(|| check_rolls(black_box(&grasp), &gripper, &swept))
     });
-    g.bench_function("complete_check_count", |b| {
-        b.iter(|| count_colliding_rolls(black_box(&grasp), &gripper, &complete))
+    g.bench_function("swept_check_count", |b| {
+        b.iter(|| count_colliding_rolls(black_box(&grasp), &gripper, &swept))
     });
     g.finish();
 }

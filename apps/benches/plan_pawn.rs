@@ -1,4 +1,4 @@
-//! The planner on the course pawn with default parameters and the complete collision check:
+//! The planner on the course pawn with default parameters and the swept collision check:
 //! robust force closure (target <= 30 ms) and Ferrari-Canny (target <= 60 ms), each on one and
 //! on two rayon threads. The whole process (load + plan + JSON) is timed with the release binary.
 

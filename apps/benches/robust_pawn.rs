@@ -5,7 +5,7 @@ use std::hint::black_box;
 
 use criterion::{Criterion, criterion_group, criterion_main};
 use friction_cone::{ContactModel, Surface, WrenchSpace};
-use grasp_metrics::{Grasp, RobustParams, robust_force_closure};
+use grasp_metrics::{ContactGrasp, RobustParams, robust_force_closure};
 use mesh_sampling::{
     AntipodalSampling, CandidateFilter, LoadOptions, MeshSurface, RepairOptions, sample_antipodal,
 };
@@ -28,13 +28,13 @@ fn benches(c: &mut Criterion) {
     let p_OC = mesh.mass_properties().p_OC;
     let space = WrenchSpace::new(p_OC, mesh.max_distance_from(&p_OC)).unwrap();
     let settings = AntipodalSampling::new(CandidateFilter::new(0.01, 0.04), 0.5, 64);
-    let grasps: Vec<Grasp> = sample_antipodal(&mesh, &settings, 3)
+    let grasps: Vec<ContactGrasp> = sample_antipodal(&mesh, &settings, 3)
         .unwrap()
         .grasps
         .iter()
         .map(|g| {
             let contacts = g.contacts.map(|s| s.to_contact().unwrap());
-            Grasp::new(&contacts, model, space).unwrap()
+            ContactGrasp::new(&contacts, model, space).unwrap()
         })
         .collect();
     let params = RobustParams::default();

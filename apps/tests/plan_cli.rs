@@ -2,12 +2,14 @@
 //! on the real meshes in `../shared/fixtures`.
 //!
 //! Every returned grasp is re-checked here with the library crates themselves: contacts on the
-//! surface, width within bounds, both contacts 0.03 m above the table, the complete collision
+//! surface, width within bounds, both contacts 0.03 m above the table, the swept collision
 //! check passing at the reported roll angle, and scores sorted.
 
 use std::path::{Path, PathBuf};
 
-use gripper_collision::{Checks, Grasp, ObjectGeometry, ParallelGripper, TablePlane, check_roll};
+use gripper_collision::{
+    Checks, ContactPair, ObjectGeometry, ParallelGripper, TablePlane, check_roll,
+};
 use mesh_sampling::{LoadOptions, MeshSurface, RepairOptions, shapes};
 use nalgebra::{Matrix4, Point3, Vector3};
 use serde_json::Value;
@@ -64,10 +66,10 @@ fn check_plan(mesh_path: &Path, scale: f64, json: &Value) -> usize {
     let gripper = ParallelGripper::new(gparams).unwrap();
     let min_height = f(&params["min_height"]);
     let clearance = f(&params["table_clearance"]);
-    let checks = Checks::complete(&object)
+    let checks = Checks::swept(&object)
         .with_table(TablePlane::Height(table + clearance))
         .unwrap()
-        .with_roll_count(n)
+        .with_orientations(n)
         .unwrap();
     let grasps = json["grasps"].as_array().unwrap();
     let mut last: Option<f64> = None;
@@ -100,12 +102,12 @@ fn check_plan(mesh_path: &Path, scale: f64, json: &Value) -> usize {
         assert!(roll < n);
         let theta = std::f64::consts::TAU * roll as f64 / n as f64;
         assert!((f(&g["roll_angle"]) - theta).abs() < 1e-12);
-        let grasp = Grasp::new(c[0], c[1]).unwrap();
-        // The complete check for swept plans; the course's segments (no table) otherwise.
+        let grasp = ContactPair::new(c[0], c[1]).unwrap();
+        // The swept check for swept plans; the course's segments (no table) otherwise.
         let report = if params["collision"] == "swept" {
             check_roll(&grasp, &gripper, &checks, theta)
         } else {
-            let seg = Checks::segments(&object).with_roll_count(n).unwrap();
+            let seg = Checks::segments(&object).with_orientations(n).unwrap();
             check_roll(&grasp, &gripper, &seg, theta)
         };
         assert!(
@@ -139,7 +141,7 @@ fn plan_pawn_fixture_with_defaults() {
     let (r, json) = plan_json(&pawn, &[]);
     assert_eq!(r.code, 0, "{}", r.stderr);
     let n = check_plan(&pawn, 1.0, &json);
-    // The complete check rejects ~95% of the pawn's candidate pairs; checking down the ranking
+    // The swept check rejects ~95% of the pawn's candidate pairs; checking down the ranking
     // finds all 5 in the first round.
     assert_eq!(n, 5);
     assert_eq!(json["stop"], "found_top");

@@ -7,7 +7,7 @@ mod common;
 use criterion::{Criterion, criterion_group, criterion_main};
 use friction_cone::{Contact, ContactModel, Sphere, WrenchSpace};
 use grasp_metrics::{
-    Grasp, Gravity, RobustParams, SampledParams, SpanCertificate, epsilon_l1, epsilon_linf,
+    ContactGrasp, Gravity, RobustParams, SampledParams, SpanCertificate, epsilon_l1, epsilon_linf,
     ferrari_canny_sampled, force_closure_line, force_closure_qp, force_closure_span,
     gravity_margin, gravity_resistance, robust_force_closure,
 };
@@ -23,7 +23,7 @@ fn bench(c: &mut Criterion) {
         Contact::new(Point3::from(d * 0.03), -d).unwrap()
     };
     let space = WrenchSpace::new(Point3::origin(), 0.03).unwrap();
-    let generic = Grasp::new(
+    let generic = ContactGrasp::new(
         &[
             on_ball(Vector3::new(1.0, 0.1, 0.05)),
             on_ball(Vector3::new(-1.0, 0.15, -0.1)),
@@ -32,7 +32,7 @@ fn bench(c: &mut Criterion) {
         space,
     )
     .unwrap();
-    let antipodal = Grasp::new(
+    let antipodal = ContactGrasp::new(
         &[on_ball(Vector3::x()), on_ball(-Vector3::x())],
         model,
         space,

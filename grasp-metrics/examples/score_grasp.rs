@@ -4,7 +4,7 @@
 //! `cargo run -p grasp-metrics --example score_grasp`
 
 use friction_cone::{Contact, ContactModel, Sphere};
-use grasp_metrics::{Grasp, GraspMetric, Metric, epsilon_l1, force_closure_line};
+use grasp_metrics::{ContactGrasp, GraspMetric, Metric, epsilon_l1, force_closure_line};
 use nalgebra::{Point3, Vector3};
 
 fn main() -> Result<(), Box<dyn std::error::Error>> {
@@ -19,7 +19,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         on_ball(Vector3::new(-1.0, 0.15, -0.1))?,
     ];
     let model = ContactModel::new(0.5, 8, 0.1)?;
-    let grasp = Grasp::with_surface_rho(&contacts, model, Point3::origin(), &ball)?;
+    let grasp = ContactGrasp::with_surface_rho(&contacts, model, Point3::origin(), &ball)?;
     println!(
         "rho = {} m (largest distance from the centre of mass to the surface)",
         grasp.rho()

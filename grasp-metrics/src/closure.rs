@@ -5,7 +5,7 @@ use friction_cone::Contact;
 use nalgebra::{DMatrix, Vector6};
 
 use crate::error::MetricError;
-use crate::grasp::{COINCIDENT_TOLERANCE, Grasp, generator_columns};
+use crate::grasp::{COINCIDENT_TOLERANCE, ContactGrasp, generator_columns};
 use crate::lp::solve_lp;
 
 /// Singular values below this fraction of the largest count as zero in rank tests.
@@ -82,12 +82,12 @@ pub fn line_test_contacts(a: &Contact, b: &Contact, mu: f64) -> Result<LineTest,
 ///
 /// # Errors
 /// [`MetricError::NeedsTwoContacts`] unless the grasp has exactly two contacts.
-pub fn force_closure_line(grasp: &Grasp) -> Result<LineTest, MetricError> {
+pub fn force_closure_line(grasp: &ContactGrasp) -> Result<LineTest, MetricError> {
     let [a, b] = two(grasp)?;
     line_test_contacts(a, b, grasp.model().mu())
 }
 
-fn two(grasp: &Grasp) -> Result<&[Contact; 2], MetricError> {
+fn two(grasp: &ContactGrasp) -> Result<&[Contact; 2], MetricError> {
     grasp
         .contacts()
         .try_into()
@@ -114,17 +114,17 @@ pub struct MinFriction {
 ///
 /// ```
 /// use friction_cone::{Contact, ContactModel, WrenchSpace};
-/// use grasp_metrics::{Grasp, min_friction};
+/// use grasp_metrics::{ContactGrasp, min_friction};
 /// use nalgebra::{Point3, Vector3};
 /// let contacts = [
 ///     Contact::new(Point3::new(0.02, 0.0, 0.0), -Vector3::x())?,
 ///     Contact::new(Point3::new(-0.02, 0.01, 0.0), Vector3::x())?,
 /// ];
-/// let grasp = Grasp::new(&contacts, ContactModel::new(0.5, 8, 0.1)?, WrenchSpace::new(Point3::origin(), 0.03)?)?;
+/// let grasp = ContactGrasp::new(&contacts, ContactModel::new(0.5, 8, 0.1)?, WrenchSpace::new(Point3::origin(), 0.03)?)?;
 /// assert!((min_friction(&grasp)?.mu_min - 0.25).abs() < 1e-12); // 0.01 m / 0.04 m
 /// # Ok::<(), Box<dyn std::error::Error>>(())
 /// ```
-pub fn min_friction(grasp: &Grasp) -> Result<MinFriction, MetricError> {
+pub fn min_friction(grasp: &ContactGrasp) -> Result<MinFriction, MetricError> {
     let [a, b] = two(grasp)?;
     min_friction_contacts(a, b)
 }
@@ -177,7 +177,7 @@ pub struct SpanTest {
 /// # Errors
 /// [`MetricError::Qp`] or [`MetricError::Numerical`] if a solver fails.
 pub fn force_closure_span(
-    grasp: &Grasp,
+    grasp: &ContactGrasp,
     certificate: SpanCertificate,
 ) -> Result<SpanTest, MetricError> {
     let map = grasp.grasp_map()?;
@@ -270,7 +270,7 @@ pub struct QpClosure {
 ///
 /// # Errors
 /// [`MetricError::Qp`] if the solver fails.
-pub fn force_closure_qp(grasp: &Grasp) -> Result<QpClosure, MetricError> {
+pub fn force_closure_qp(grasp: &ContactGrasp) -> Result<QpClosure, MetricError> {
     let problem = grasp.problem()?;
     let mut ws = wrench_qp::Workspace::new(&problem);
     let mut infeasible = Vec::new();

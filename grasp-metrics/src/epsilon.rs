@@ -4,7 +4,7 @@ use nalgebra::Vector6;
 
 use crate::closure::rank6;
 use crate::error::MetricError;
-use crate::grasp::{Grasp, generator_columns};
+use crate::grasp::{ContactGrasp, generator_columns};
 use crate::hull::{COPLANAR_TOLERANCE, ConvexHull6};
 
 /// The L-infinity hull sums one generator per contact; it refuses more candidate points.
@@ -104,7 +104,7 @@ pub fn epsilon_of_points(points: &[Vector6<f64>], rho: f64) -> Result<Epsilon, M
 ///
 /// # Errors
 /// As [`ConvexHull6::new`].
-pub fn epsilon_l1(grasp: &Grasp) -> Result<Epsilon, MetricError> {
+pub fn epsilon_l1(grasp: &ContactGrasp) -> Result<Epsilon, MetricError> {
     let gens = grasp.wrench_generators()?;
     epsilon_of_points(&gens, grasp.rho())
 }
@@ -120,7 +120,7 @@ pub fn epsilon_l1(grasp: &Grasp) -> Result<Epsilon, MetricError> {
 ///
 /// # Errors
 /// As [`epsilon_linf_with`].
-pub fn epsilon_linf(grasp: &Grasp) -> Result<Epsilon, MetricError> {
+pub fn epsilon_linf(grasp: &ContactGrasp) -> Result<Epsilon, MetricError> {
     epsilon_linf_with(grasp, true)
 }
 
@@ -130,7 +130,10 @@ pub fn epsilon_linf(grasp: &Grasp) -> Result<Epsilon, MetricError> {
 /// # Errors
 /// [`MetricError::TooManyPoints`] when the sum has more than [`MAX_MINKOWSKI_POINTS`] points
 /// (`(2k + 1)^n` for n soft contacts with the origin), plus those of [`ConvexHull6::new`].
-pub fn epsilon_linf_with(grasp: &Grasp, include_origin: bool) -> Result<Epsilon, MetricError> {
+pub fn epsilon_linf_with(
+    grasp: &ContactGrasp,
+    include_origin: bool,
+) -> Result<Epsilon, MetricError> {
     let map = grasp.grasp_map()?;
     let gens = generator_columns(&map);
     let ncont = grasp.contacts().len();

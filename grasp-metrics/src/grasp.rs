@@ -9,19 +9,21 @@ use crate::error::MetricError;
 /// Contacts closer than this (m) are rejected as coincident.
 pub const COINCIDENT_TOLERANCE: f64 = 1e-9;
 
-/// A grasp to score: contacts (frame O), their friction model and the wrench space
-/// `w = [f; (p - c) x f / rho]`.
+/// A grasp to score: validated contacts with their friction model and wrench space; see
+/// `gripper_collision::ContactPair` for the bare finger-contact pair the gripper checks use.
+///
+/// Contacts in frame O, their friction model and the wrench space `w = [f; (p - c) x f / rho]`.
 ///
 /// Building one checks what the metrics need beyond [`Contact`]'s own checks: at least one
 /// contact, and no two contacts within [`COINCIDENT_TOLERANCE`].
 #[derive(Debug, Clone, PartialEq)]
-pub struct Grasp {
+pub struct ContactGrasp {
     contacts: Vec<Contact>,
     model: ContactModel,
     space: WrenchSpace,
 }
 
-impl Grasp {
+impl ContactGrasp {
     /// A grasp from validated contacts.
     ///
     /// # Errors
@@ -57,16 +59,16 @@ impl Grasp {
     ///
     /// # Errors
     /// [`MetricError::Contact`] for a NaN point or a zero, NaN or non-unit normal
-    /// (`| |n| - 1 | > 1e-6`), plus the errors of [`Grasp::new`].
+    /// (`| |n| - 1 | > 1e-6`), plus the errors of [`ContactGrasp::new`].
     ///
     /// ```
     /// use friction_cone::{ContactModel, WrenchSpace};
-    /// use grasp_metrics::{Grasp, MetricError};
+    /// use grasp_metrics::{ContactGrasp, MetricError};
     /// use nalgebra::{Point3, Vector3};
     /// let model = ContactModel::new(0.5, 8, 0.1)?;
     /// let space = WrenchSpace::new(Point3::origin(), 0.02)?;
     /// let bad = [(Point3::new(0.02, 0.0, 0.0), Vector3::new(-2.0, 0.0, 0.0))];
-    /// assert!(matches!(Grasp::from_points(&bad, model, space), Err(MetricError::Contact { index: 0, .. })));
+    /// assert!(matches!(ContactGrasp::from_points(&bad, model, space), Err(MetricError::Contact { index: 0, .. })));
     /// # Ok::<(), Box<dyn std::error::Error>>(())
     /// ```
     pub fn from_points(
@@ -89,7 +91,7 @@ impl Grasp {
     ///
     /// # Errors
     /// [`MetricError::Model`] if that distance is not positive and finite, plus the errors of
-    /// [`Grasp::new`].
+    /// [`ContactGrasp::new`].
     pub fn with_surface_rho(
         contacts: &[Contact],
         model: ContactModel,
@@ -123,7 +125,7 @@ impl Grasp {
     /// The same grasp with other contacts (same model and wrench space).
     ///
     /// # Errors
-    /// As [`Grasp::new`].
+    /// As [`ContactGrasp::new`].
     pub fn with_contacts(&self, contacts: &[Contact]) -> Result<Self, MetricError> {
         Self::new(contacts, self.model, self.space)
     }
@@ -162,7 +164,7 @@ impl Grasp {
     /// `s = +-1` (one per edge when `gamma = 0`), contact-major.
     ///
     /// # Errors
-    /// As [`Grasp::grasp_map`].
+    /// As [`ContactGrasp::grasp_map`].
     pub fn wrench_generators(&self) -> Result<Vec<Vector6<f64>>, MetricError> {
         Ok(generator_columns(&self.grasp_map()?))
     }

@@ -5,7 +5,7 @@ use nalgebra::{Rotation3, Unit, Vector3, Vector6};
 use wrench_qp::Outcome;
 
 use crate::error::MetricError;
-use crate::grasp::Grasp;
+use crate::grasp::ContactGrasp;
 use crate::lp::solve_lp;
 
 /// Baxter's electric gripper: default per-contact normal force limit (N).
@@ -100,7 +100,7 @@ pub struct GravityResistance {
 /// # Errors
 /// [`MetricError::Qp`] if the solver fails.
 pub fn gravity_resistance(
-    grasp: &Grasp,
+    grasp: &ContactGrasp,
     gravity: &Gravity,
 ) -> Result<GravityResistance, MetricError> {
     let problem = grasp.problem()?;
@@ -143,7 +143,7 @@ pub struct GravityMargin {
 /// [`MetricError::InvalidForceLimit`] for `f_max <= 0`; [`MetricError::Numerical`] if Clarabel
 /// fails.
 pub fn gravity_margin(
-    grasp: &Grasp,
+    grasp: &ContactGrasp,
     gravity: &Gravity,
     f_max: f64,
 ) -> Result<GravityMargin, MetricError> {

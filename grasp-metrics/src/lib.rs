@@ -1,7 +1,7 @@
 //! Grasp quality metrics on top of [`friction_cone`] and [`wrench_qp`].
 //!
-//! Every metric scores a [`Grasp`] (contacts in the object frame O, a [`ContactModel`] and a
-//! [`WrenchSpace`] `w = [f; (p - c) x f / rho]` with an explicit `rho`, reported back by every
+//! Every metric scores a [`ContactGrasp`] (contacts in the object frame O, a [`ContactModel`] and
+//! a [`WrenchSpace`] `w = [f; (p - c) x f / rho]` with an explicit `rho`, reported back by every
 //! result):
 //!
 //! - force closure three ways: [`force_closure_line`] (Nguyen's two-contact line test),
@@ -20,7 +20,7 @@
 //! # Example
 //! ```
 //! use friction_cone::{Contact, ContactModel, Sphere, WrenchSpace};
-//! use grasp_metrics::{EpsilonStatus, Grasp, GraspMetric, Metric, epsilon_l1, force_closure_line};
+//! use grasp_metrics::{ContactGrasp, EpsilonStatus, GraspMetric, Metric, epsilon_l1, force_closure_line};
 //! use nalgebra::{Point3, Vector3};
 //!
 //! // Two fingers squeezing a 2 cm-radius ball along x; rho = the ball's radius.
@@ -30,7 +30,7 @@
 //!     Contact::new(Point3::new(-0.02, 0.0, 0.0), Vector3::x())?,
 //! ];
 //! let model = ContactModel::new(0.5, 8, 0.1)?;
-//! let grasp = Grasp::with_surface_rho(&contacts, model, Point3::origin(), &ball)?;
+//! let grasp = ContactGrasp::with_surface_rho(&contacts, model, Point3::origin(), &ball)?;
 //! assert_eq!(grasp.rho(), 0.02);
 //!
 //! assert!(force_closure_line(&grasp)?.closure);
@@ -66,7 +66,7 @@ pub use epsilon::{
     epsilon_of_points,
 };
 pub use error::MetricError;
-pub use grasp::{COINCIDENT_TOLERANCE, Grasp};
+pub use grasp::{COINCIDENT_TOLERANCE, ContactGrasp};
 pub use gravity::{
     DEFAULT_F_MAX, Gravity, GravityMargin, GravityResistance, gravity_margin, gravity_resistance,
 };

@@ -9,7 +9,7 @@ use crate::closure::{
 };
 use crate::epsilon::{epsilon_l1, epsilon_linf};
 use crate::error::MetricError;
-use crate::grasp::Grasp;
+use crate::grasp::ContactGrasp;
 use crate::gravity::{DEFAULT_F_MAX, Gravity, gravity_margin, gravity_resistance};
 use crate::robust::{RobustParams, robust_force_closure};
 use crate::sampled::{SampledParams, ferrari_canny_sampled};
@@ -28,7 +28,11 @@ pub trait GraspMetric {
     ///
     /// # Errors
     /// The metric's own errors, and [`MetricError::MissingSurface`] when it needs a surface.
-    fn score(&self, grasp: &Grasp, surface: Option<&dyn Surface>) -> Result<f64, MetricError>;
+    fn score(
+        &self,
+        grasp: &ContactGrasp,
+        surface: Option<&dyn Surface>,
+    ) -> Result<f64, MetricError>;
 }
 
 /// The built-in metrics, each with its parameters.
@@ -53,8 +57,8 @@ pub enum Metric {
     },
     /// Course Ferrari-Canny (random unit wrenches, one QP each).
     FerrariCannySampled(SampledParams),
-    /// Exact epsilon, L1 hull.
-    Epsilon,
+    /// Exact Ferrari-Canny epsilon, L1 hull (the CLI's `exact-epsilon`).
+    ExactEpsilon,
     /// Exact epsilon, L-infinity hull.
     EpsilonLinf,
     /// Robust force closure (needs a surface).
@@ -102,7 +106,7 @@ impl Metric {
                 f_max: DEFAULT_F_MAX,
             },
             "ferrari_canny" => Self::FerrariCannySampled(SampledParams::default()),
-            "epsilon" => Self::Epsilon,
+            "epsilon" => Self::ExactEpsilon,
             "epsilon_linf" => Self::EpsilonLinf,
             "robust_force_closure" => Self::RobustForceClosure(RobustParams::default()),
             _ => {
@@ -137,7 +141,7 @@ impl GraspMetric for Metric {
             Self::GravityResistance(_) => 4,
             Self::GravityMargin { .. } => 5,
             Self::FerrariCannySampled(_) => 6,
-            Self::Epsilon => 7,
+            Self::ExactEpsilon => 7,
             Self::EpsilonLinf => 8,
             Self::RobustForceClosure(_) => 9,
         };
@@ -148,7 +152,11 @@ impl GraspMetric for Metric {
         !matches!(self, Self::MinFriction)
     }
 
-    fn score(&self, grasp: &Grasp, surface: Option<&dyn Surface>) -> Result<f64, MetricError> {
+    fn score(
+        &self,
+        grasp: &ContactGrasp,
+        surface: Option<&dyn Surface>,
+    ) -> Result<f64, MetricError> {
         Ok(match self {
             Self::ForceClosureLine => indicator(force_closure_line(grasp)?.closure),
             Self::ForceClosureSpan(c) => indicator(force_closure_span(grasp, *c)?.closure),
@@ -159,7 +167,7 @@ impl GraspMetric for Metric {
                 gravity_margin(grasp, gravity, *f_max)?.factor
             }
             Self::FerrariCannySampled(p) => ferrari_canny_sampled(grasp, p)?.quality,
-            Self::Epsilon => epsilon_l1(grasp)?.epsilon,
+            Self::ExactEpsilon => epsilon_l1(grasp)?.epsilon,
             Self::EpsilonLinf => epsilon_linf(grasp)?.epsilon,
             Self::RobustForceClosure(p) => {
                 let surface = surface.ok_or(MetricError::MissingSurface {

@@ -9,7 +9,7 @@ use rand_distr::StandardNormal;
 use crate::closure::{SpanCertificate, force_closure_qp, force_closure_span, line_test_contacts};
 use crate::epsilon::{EpsilonStatus, epsilon_l1};
 use crate::error::MetricError;
-use crate::grasp::Grasp;
+use crate::grasp::ContactGrasp;
 
 /// The two-sided 95% normal quantile (the standard normal's 97.5% quantile), for
 /// [`wilson_interval`] and other 95% intervals.
@@ -150,7 +150,7 @@ pub fn wilson_interval(successes: usize, trials: usize, z: f64) -> (f64, f64) {
 /// [`MetricError::NeedsTwoContacts`] (line test), [`MetricError::Projection`] when the surface
 /// cannot project a perturbed point, and solver errors.
 pub fn robust_force_closure(
-    grasp: &Grasp,
+    grasp: &ContactGrasp,
     surface: &dyn Surface,
     params: &RobustParams,
 ) -> Result<RobustForceClosure, MetricError> {

@@ -7,7 +7,7 @@ use rand_distr::StandardNormal;
 use wrench_qp::{Outcome, Workspace};
 
 use crate::error::MetricError;
-use crate::grasp::Grasp;
+use crate::grasp::ContactGrasp;
 
 /// How random unit wrenches are drawn.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
@@ -85,7 +85,7 @@ pub fn sample_unit_wrenches(n: usize, sampling: WrenchSampling, seed: u64) -> Ve
 /// # Errors
 /// [`MetricError::ZeroSamples`] for `N = 0`; [`MetricError::Qp`] if the solver fails.
 pub fn ferrari_canny_sampled(
-    grasp: &Grasp,
+    grasp: &ContactGrasp,
     params: &SampledParams,
 ) -> Result<SampledFerrariCanny, MetricError> {
     if params.samples == 0 {

@@ -5,19 +5,19 @@ mod common;
 use common::{sphere_antipodal, sphere_grasp};
 use friction_cone::{Contact, ContactModel, WrenchSpace};
 use grasp_metrics::{
-    EpsilonStatus, Grasp, MetricError, SpanCertificate, epsilon_l1, force_closure_line,
+    ContactGrasp, EpsilonStatus, MetricError, SpanCertificate, epsilon_l1, force_closure_line,
     force_closure_qp, force_closure_span, line_test_contacts, min_friction, min_friction_contacts,
 };
 use nalgebra::{Point3, Vector3};
 use proptest::prelude::*;
 
-fn box_grasp(h: f64, off: [f64; 2], mu: f64, gamma: f64) -> Grasp {
+fn box_grasp(h: f64, off: [f64; 2], mu: f64, gamma: f64) -> ContactGrasp {
     // Opposite faces x = +-h of a box, the second contact shifted by `off` in (y, z).
     let contacts = [
         Contact::new(Point3::new(h, 0.0, 0.0), -Vector3::x()).unwrap(),
         Contact::new(Point3::new(-h, off[0], off[1]), Vector3::x()).unwrap(),
     ];
-    Grasp::new(
+    ContactGrasp::new(
         &contacts,
         ContactModel::new(mu, 8, gamma).unwrap(),
         WrenchSpace::new(Point3::origin(), 0.05).unwrap(),
@@ -84,7 +84,7 @@ fn point_contacts_are_degenerate_for_two_fingers() {
 
 /// Contacts at x = +-2 cm whose inward normals lean by `a` in y (first) and z (second): skew
 /// normal lines, so torsion can balance the torque of an internal force off the contact line.
-fn skew_grasp(a: [f64; 4], mu: f64, gamma: f64) -> Grasp {
+fn skew_grasp(a: [f64; 4], mu: f64, gamma: f64) -> ContactGrasp {
     let contacts = [
         Contact::new(
             Point3::new(0.02, 0.0, 0.0),
@@ -97,7 +97,7 @@ fn skew_grasp(a: [f64; 4], mu: f64, gamma: f64) -> Grasp {
         )
         .unwrap(),
     ];
-    Grasp::new(
+    ContactGrasp::new(
         &contacts,
         ContactModel::new(mu, 8, gamma).unwrap(),
         WrenchSpace::new(Point3::origin(), 0.03).unwrap(),
@@ -153,7 +153,7 @@ fn inscribed_pyramid_is_stricter_than_the_circular_line_test() {
     // With n = -x the tangent rule gives t1 = z, t2 = n x t1 = y: facet middles at 45 degrees.
     let off = 0.04 * lean.tan() / 2f64.sqrt();
     let b = Contact::new(Point3::new(-0.02, off, off), Vector3::x()).unwrap();
-    let g = Grasp::new(
+    let g = ContactGrasp::new(
         &[a, b],
         ContactModel::new(mu, 4, 0.001).unwrap(),
         WrenchSpace::new(Point3::origin(), 0.03).unwrap(),
@@ -226,7 +226,7 @@ fn bad_inputs_are_typed_errors() {
         (p, Vector3::new(1.1, 0.0, 0.0)),
     ];
     for bad in cases {
-        let r = Grasp::from_points(&[(Point3::origin(), Vector3::x()), bad], model, space);
+        let r = ContactGrasp::from_points(&[(Point3::origin(), Vector3::x()), bad], model, space);
         assert!(
             matches!(r, Err(MetricError::Contact { index: 1, .. })),
             "{bad:?}: {r:?}"
@@ -234,7 +234,7 @@ fn bad_inputs_are_typed_errors() {
     }
     let c = Contact::new(p, -Vector3::x()).unwrap();
     let c2 = Contact::new(p + Vector3::new(1e-10, 0.0, 0.0), Vector3::x()).unwrap();
-    let e = Grasp::new(&[c, c2], model, space).unwrap_err();
+    let e = ContactGrasp::new(&[c, c2], model, space).unwrap_err();
     assert!(matches!(
         e,
         MetricError::CoincidentContacts {
@@ -253,10 +253,10 @@ fn bad_inputs_are_typed_errors() {
         Err(MetricError::Model(_))
     ));
     assert!(matches!(
-        Grasp::new(&[], model, space),
+        ContactGrasp::new(&[], model, space),
         Err(MetricError::NoContacts)
     ));
-    let one = Grasp::new(&[c], model, space).unwrap();
+    let one = ContactGrasp::new(&[c], model, space).unwrap();
     assert!(matches!(
         force_closure_line(&one),
         Err(MetricError::NeedsTwoContacts { got: 1 })

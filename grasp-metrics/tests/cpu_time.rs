@@ -7,7 +7,8 @@ mod common;
 
 use friction_cone::{Contact, ContactModel, Sphere, WrenchSpace};
 use grasp_metrics::{
-    Grasp, RobustParams, SampledParams, epsilon_l1, ferrari_canny_sampled, robust_force_closure,
+    ContactGrasp, RobustParams, SampledParams, epsilon_l1, ferrari_canny_sampled,
+    robust_force_closure,
 };
 use nalgebra::{Point3, Vector3};
 
@@ -35,7 +36,7 @@ fn cpu_time_per_grasp() {
         Contact::new(Point3::from(d * 0.03), -d).unwrap()
     };
     let space = WrenchSpace::new(Point3::origin(), 0.03).unwrap();
-    let generic = Grasp::new(
+    let generic = ContactGrasp::new(
         &[
             on_ball(Vector3::new(1.0, 0.1, 0.05)),
             on_ball(Vector3::new(-1.0, 0.15, -0.1)),

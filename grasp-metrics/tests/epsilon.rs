@@ -5,8 +5,9 @@ mod common;
 use common::{sphere_antipodal, sphere_grasp};
 use friction_cone::{Contact, ContactModel, WrenchSpace};
 use grasp_metrics::{
-    ConvexHull6, EpsilonStatus, Grasp, MetricError, SpanCertificate, WrenchSampling, epsilon_l1,
-    epsilon_linf, epsilon_linf_with, epsilon_of_points, force_closure_span, sample_unit_wrenches,
+    ContactGrasp, ConvexHull6, EpsilonStatus, MetricError, SpanCertificate, WrenchSampling,
+    epsilon_l1, epsilon_linf, epsilon_linf_with, epsilon_of_points, force_closure_span,
+    sample_unit_wrenches,
 };
 use nalgebra::{Isometry3, Matrix6, Point3, Translation3, UnitQuaternion, Vector3, Vector6};
 use proptest::prelude::*;
@@ -183,7 +184,7 @@ fn l_infinity_hull_is_the_minkowski_sum() {
         })
         .collect();
     let model = ContactModel::new(0.5, 8, 0.003).unwrap();
-    let many = Grasp::new(
+    let many = ContactGrasp::new(
         &contacts,
         model,
         WrenchSpace::new(Point3::origin(), 0.03).unwrap(),
@@ -198,7 +199,7 @@ fn l_infinity_hull_is_the_minkowski_sum() {
     ));
 }
 
-fn random_grasp(d2: [f64; 3], mu: f64, gamma: f64, r: f64) -> Grasp {
+fn random_grasp(d2: [f64; 3], mu: f64, gamma: f64, r: f64) -> ContactGrasp {
     sphere_grasp(
         r,
         Vector3::new(0.3, 1.0, -0.2),

@@ -3,12 +3,12 @@
 //! committed in `tests/data/epsilon_golden.txt`.
 
 use friction_cone::{Contact, ContactModel, WrenchSpace};
-use grasp_metrics::{EpsilonStatus, Grasp, epsilon_l1};
+use grasp_metrics::{ContactGrasp, EpsilonStatus, epsilon_l1};
 use nalgebra::{Point3, Vector3, Vector6};
 
 struct Row {
     shape: String,
-    grasp: Grasp,
+    grasp: ContactGrasp,
     eps: f64,
     vertices: usize,
     normal: Vector6<f64>,
@@ -37,7 +37,8 @@ fn rows() -> Vec<Row> {
                 .collect();
             let b = 9 + 6 * n;
             let model = ContactModel::new(mu, k, gamma).unwrap();
-            let grasp = Grasp::new(&contacts, model, WrenchSpace::new(c, rho).unwrap()).unwrap();
+            let grasp =
+                ContactGrasp::new(&contacts, model, WrenchSpace::new(c, rho).unwrap()).unwrap();
             Row {
                 shape: f[0].to_owned(),
                 grasp,

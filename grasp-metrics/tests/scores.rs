@@ -5,10 +5,10 @@ mod common;
 use common::{Revolved, pawn_grasp, sphere_antipodal, sphere_grasp};
 use friction_cone::{Contact, ContactModel, Sphere, Surface, WrenchSpace};
 use grasp_metrics::{
-    ClosureTest, ConvexHull6, DEFAULT_F_MAX, Grasp, GraspMetric, Gravity, Metric, MetricError,
-    RobustParams, SampledParams, StopRule, WrenchSampling, Z_95, epsilon_l1, ferrari_canny_sampled,
-    gravity_margin, gravity_resistance, min_friction, robust_force_closure, sample_unit_wrenches,
-    wilson_interval,
+    ClosureTest, ContactGrasp, ConvexHull6, DEFAULT_F_MAX, GraspMetric, Gravity, Metric,
+    MetricError, RobustParams, SampledParams, StopRule, WrenchSampling, Z_95, epsilon_l1,
+    ferrari_canny_sampled, gravity_margin, gravity_resistance, min_friction, robust_force_closure,
+    sample_unit_wrenches, wilson_interval,
 };
 use nalgebra::{Point3, Rotation3, Vector3};
 use proptest::prelude::*;
@@ -353,7 +353,7 @@ fn robust_bad_inputs() {
             Contact::new(Point3::from(dir * 0.05), -dir).unwrap()
         })
         .collect();
-    let g3 = Grasp::new(
+    let g3 = ContactGrasp::new(
         &three,
         ContactModel::new(0.5, 8, 0.0).unwrap(),
         WrenchSpace::new(Point3::origin(), 0.05).unwrap(),
@@ -426,6 +426,6 @@ fn every_metric_by_name() {
     assert!(e.to_string().contains("epsilon_linf"), "{e}");
 }
 
-fn want_positive(g: &Grasp) -> bool {
+fn want_positive(g: &ContactGrasp) -> bool {
     epsilon_l1(g).unwrap().epsilon > 0.0 && min_friction(g).unwrap().mu_min > 0.0
 }

@@ -1,7 +1,7 @@
 //! The collision stage: the run's checks, a candidate's first feasible roll and all of them.
 
 use gripper_collision::{
-    Checks, Grasp, ObjectGeometry, ParallelGripper, TablePlane, check_rolls, first_feasible,
+    Checks, ContactPair, ObjectGeometry, ParallelGripper, TablePlane, check_rolls, first_feasible,
 };
 use mesh_sampling::CandidateGrasp;
 
@@ -19,22 +19,22 @@ pub fn checks<'a>(
 ) -> Result<Checks<'a>, PlanError> {
     let base = match cfg.collision {
         CollisionCheck::Segments => Checks::segments(object),
-        CollisionCheck::Swept => Checks::complete(object)
+        CollisionCheck::Swept => Checks::swept(object)
             .with_table(TablePlane::Height(table_z + cfg.table_clearance))
             .map_err(PlanError::Table)?,
     };
-    base.with_roll_count(cfg.orientations)
+    base.with_orientations(cfg.orientations)
         .map_err(PlanError::Orientations)
 }
 
-/// The first collision-free roll of a candidate (`n` = the checks' roll count), or `None`.
+/// The first collision-free roll of a candidate (`n` = the checks' orientations), or `None`.
 pub fn check(
     candidate: &CandidateGrasp,
     gripper: &ParallelGripper,
     checks: &Checks<'_>,
     n: usize,
 ) -> Option<Roll> {
-    let grasp = Grasp::new(candidate.contacts[0].p_OS, candidate.contacts[1].p_OS).ok()?;
+    let grasp = ContactPair::new(candidate.contacts[0].p_OS, candidate.contacts[1].p_OS).ok()?;
     let (theta, X_OG) = first_feasible(&grasp, gripper, checks)?;
     let index = (theta * n as f64 / std::f64::consts::TAU).round() as usize;
     Some(Roll { index, theta, X_OG })
@@ -47,7 +47,7 @@ pub fn collision_free_rolls(
     gripper: &ParallelGripper,
     checks: &Checks<'_>,
 ) -> Vec<Roll> {
-    let Ok(grasp) = Grasp::new(candidate.contacts[0].p_OS, candidate.contacts[1].p_OS) else {
+    let Ok(grasp) = ContactPair::new(candidate.contacts[0].p_OS, candidate.contacts[1].p_OS) else {
         return Vec::new();
     };
     check_rolls(&grasp, gripper, checks)

@@ -27,7 +27,7 @@ pub enum Sampler {
 pub enum CollisionCheck {
     /// The course's 5 segments cast back along the approach (no table).
     Segments,
-    /// The swept check (gripper-collision's complete method): closed pose, approach sweep,
+    /// The swept check (gripper-collision's `Method::Swept`): closed pose, approach sweep,
     /// closing sweep and the table.
     Swept,
 }

@@ -81,10 +81,10 @@ pub enum PlanError {
     /// The mesh could not be turned into collision geometry.
     #[error("collision geometry: {0}")]
     CollisionGeometry(#[source] GripperCollisionError),
-    /// The table plane of the complete check was refused.
+    /// The table plane of the swept check was refused.
     #[error("table: {0}")]
     Table(#[source] GripperCollisionError),
-    /// The roll count was refused by the collision checks.
+    /// The orientations (roll angles about the grasp axis) were refused by the collision checks.
     #[error("orientations: {0}")]
     Orientations(#[source] GripperCollisionError),
 }

@@ -9,7 +9,7 @@
 //! one of its collision-free rolls.
 //!
 //! Frames: O is the object's mesh frame (z up, the table at the mesh's lowest z), G the grasp
-//! frame of [`gripper_collision::Grasp::frame_O`] (z the approach, y the closing axis, origin
+//! frame of [`gripper_collision::ContactPair::frame_O`] (z the approach, y the closing axis, origin
 //! at the contacts' midpoint). Units are SI (m, rad, kg).
 //!
 //! ```

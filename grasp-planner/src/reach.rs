@@ -1,6 +1,6 @@
 //! The robot's hook into feasibility: a roll filter and the budget it is given.
 
-use gripper_collision::{Checks, Grasp, ParallelGripper, check_roll, first_feasible};
+use gripper_collision::{Checks, ContactPair, ParallelGripper, check_roll, first_feasible};
 use mesh_sampling::CandidateGrasp;
 use nalgebra::Isometry3;
 
@@ -80,7 +80,7 @@ pub(crate) fn reach_candidates(
     n: usize,
     reach: &Reach<'_>,
 ) -> Result<Vec<Roll>, Checked> {
-    let Ok(grasp) = Grasp::new(candidate.contacts[0].p_OS, candidate.contacts[1].p_OS) else {
+    let Ok(grasp) = ContactPair::new(candidate.contacts[0].p_OS, candidate.contacts[1].p_OS) else {
         return Err(Checked::Collides);
     };
     if !gripper.accepts_width(grasp.width()) {

@@ -1,7 +1,7 @@
 //! How a candidate becomes a score: the contact model, the wrench space and one metric.
 
 use friction_cone::{ContactModel, WrenchSpace};
-use grasp_metrics::{Grasp, GraspMetric, Metric, MetricError, RobustParams, SampledParams};
+use grasp_metrics::{ContactGrasp, GraspMetric, Metric, MetricError, RobustParams, SampledParams};
 use mesh_sampling::{CandidateGrasp, MeshSurface};
 
 use crate::{PlanError, RhoChoice};
@@ -19,7 +19,7 @@ pub const COURSE_GRAVITY: f64 = 9.81;
 /// use grasp_planner::{robust_force_closure, with_seed};
 /// let Metric::RobustForceClosure(p) = with_seed(robust_force_closure(), 42) else { panic!() };
 /// assert_eq!(p.seed, 42);
-/// assert_eq!(with_seed(Metric::Epsilon, 42), Metric::Epsilon);
+/// assert_eq!(with_seed(Metric::ExactEpsilon, 42), Metric::ExactEpsilon);
 /// ```
 pub fn with_seed(metric: Metric, seed: u64) -> Metric {
     match metric {
@@ -73,15 +73,15 @@ impl Scorer {
         Ok(s)
     }
 
-    /// The candidate as a grasp-metrics [`Grasp`] (inward normals, this model and space).
+    /// The candidate as a grasp-metrics [`ContactGrasp`] (inward normals, this model and space).
     ///
     /// # Errors
     /// [`MetricError`] for non-finite or coincident contacts.
-    pub fn grasp(&self, candidate: &CandidateGrasp) -> Result<Grasp, MetricError> {
+    pub fn grasp(&self, candidate: &CandidateGrasp) -> Result<ContactGrasp, MetricError> {
         let contacts = candidate
             .to_contacts()
             .map_err(|source| MetricError::Contact { index: 0, source })?;
-        Grasp::new(&contacts, self.model, self.space)
+        ContactGrasp::new(&contacts, self.model, self.space)
     }
 }
 

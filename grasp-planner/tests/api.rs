@@ -243,10 +243,10 @@ fn the_scorer_is_the_metric_on_the_candidate_as_a_grasp() {
     ));
     let samples = sample_points(&mesh, &cfg).unwrap();
     let pool = draw_round(&mesh, &cfg, &samples, 0).unwrap().grasps;
-    let scorer = Scorer::new(Metric::Epsilon, model, space);
-    assert_eq!(scorer.metric(), &Metric::Epsilon);
+    let scorer = Scorer::new(Metric::ExactEpsilon, model, space);
+    assert_eq!(scorer.metric(), &Metric::ExactEpsilon);
     for c in pool.iter().take(20) {
-        let direct = Metric::Epsilon
+        let direct = Metric::ExactEpsilon
             .score(&scorer.grasp(c).unwrap(), Some(&mesh))
             .unwrap();
         assert_eq!(scorer.score(c, &mesh).unwrap(), direct);

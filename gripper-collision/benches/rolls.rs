@@ -1,12 +1,12 @@
 //! All 100 roll angles of one grasp on a ~12k-triangle pawn-like surface of revolution.
-//! Targets (issue 5, medians): segment check <= 0.5 ms, complete check <= 5 ms.
+//! Targets (issue 5, medians): segment check <= 0.5 ms, swept check <= 5 ms.
 
 #[path = "../tests/common/mod.rs"]
 mod common;
 
 use criterion::{Criterion, criterion_group, criterion_main};
 use gripper_collision::{
-    Checks, Grasp, ParallelGripper, check_rolls, count_colliding_rolls, first_feasible,
+    Checks, ContactPair, ParallelGripper, check_rolls, count_colliding_rolls, first_feasible,
 };
 use nalgebra::Point3;
 use std::hint::black_box;
@@ -21,13 +21,13 @@ fn rolls(c: &mut Criterion) {
     );
     // Across the waist at z = 2 cm (radius 11.3 mm), from the sides of the pawn.
     let r = 0.016 - 0.009 * ((0.02f64 - 0.009) / 0.028).powf(0.7);
-    let grasp = Grasp::new(Point3::new(0.0, -r, 0.02), Point3::new(0.0, r, 0.02)).unwrap();
+    let grasp = ContactPair::new(Point3::new(0.0, -r, 0.02), Point3::new(0.0, r, 0.02)).unwrap();
     let gripper = ParallelGripper::baxter();
     let segments = Checks::segments(&object);
-    let complete = Checks::complete(&object);
-    let report = check_rolls(&grasp, &gripper, &complete);
+    let swept = Checks::swept(&object);
+    let report = check_rolls(&grasp, &gripper, &swept);
     eprintln!(
-        "pawn: {} triangles, width {:.4} m, complete check: {} of 100 rolls feasible, course check: {}",
+        "pawn: {} triangles, width {:.4} m, swept check: {} of 100 rolls feasible, course check: {}",
         object.num_triangles(),
         report.width,
         report.feasible_count(),
@@ -41,14 +41,14 @@ fn rolls(c: &mut Criterion) {
     g.bench_function("segment_check_count", |b| {
         b.iter(|| count_colliding_rolls(black_box(&grasp), &gripper, &segments))
     });
-    g.bench_function("complete_check_report", |b| {
-        b.iter(|| check_rolls(black_box(&grasp), &gripper, &complete))
+    g.bench_function("swept_check_report", |b| {
+        b.iter(|| check_rolls(black_box(&grasp), &gripper, &swept))
     });
-    g.bench_function("complete_check_count", |b| {
-        b.iter(|| count_colliding_rolls(black_box(&grasp), &gripper, &complete))
+    g.bench_function("swept_check_count", |b| {
+        b.iter(|| count_colliding_rolls(black_box(&grasp), &gripper, &swept))
     });
-    g.bench_function("complete_first_feasible", |b| {
-        b.iter(|| first_feasible(black_box(&grasp), &gripper, &complete))
+    g.bench_function("swept_first_feasible", |b| {
+        b.iter(|| first_feasible(black_box(&grasp), &gripper, &swept))
     });
     g.finish();
 }

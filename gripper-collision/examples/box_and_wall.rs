@@ -1,10 +1,10 @@
 //! A box grasped across its width, with and without a thin wall beside one finger: the
-//! course's segment check misses the wall, the complete check reports where it is hit.
+//! course's segment check misses the wall, the swept check reports where it is hit.
 //!
 //! Run with `cargo run -p gripper-collision --example box_and_wall`.
 
 use gripper_collision::{
-    Checks, Grasp, GripperCollisionError, ObjectGeometry, ParallelGripper, check_rolls,
+    Checks, ContactPair, GripperCollisionError, ObjectGeometry, ParallelGripper, check_rolls,
     first_feasible,
 };
 use nalgebra::Point3;
@@ -43,7 +43,7 @@ fn add_box(v: &mut Vec<Point3<f64>>, t: &mut Vec<[u32; 3]>, min: Point3<f64>, ma
 fn main() -> Result<(), GripperCollisionError> {
     let gripper = ParallelGripper::baxter();
     // 6 x 3 x 5 cm box on the table, contacts across its 3 cm width at mid-height.
-    let grasp = Grasp::new(
+    let grasp = ContactPair::new(
         Point3::new(0.0, -0.015, 0.025),
         Point3::new(0.0, 0.015, 0.025),
     )?;
@@ -65,9 +65,9 @@ fn main() -> Result<(), GripperCollisionError> {
 
     for (name, object) in [("box", &plain), ("box + wall", &walled)] {
         let course = first_feasible(&grasp, &gripper, &Checks::segments(object));
-        let report = check_rolls(&grasp, &gripper, &Checks::complete(object));
+        let report = check_rolls(&grasp, &gripper, &Checks::swept(object));
         println!(
-            "{name}: course check first feasible theta = {:?}; complete check: {} of {} rolls feasible, first at {:?}",
+            "{name}: course check first feasible theta = {:?}; swept check: {} of {} rolls feasible, first at {:?}",
             course.map(|(theta, _)| theta),
             report.feasible_count(),
             report.rolls.len(),

@@ -1,4 +1,4 @@
-//! The checks: the course's segment check and the complete swept-box check, per roll angle.
+//! The checks: the course's segment check and the swept-box check, per roll angle.
 
 use nalgebra::{Isometry3, Point3, Unit, Vector3};
 use parry3d_f64::math::Vector;
@@ -7,7 +7,7 @@ use parry3d_f64::shape::Cuboid;
 
 use crate::convert::{point_from_glam, point_to_glam, pose_to_glam, vec_to_glam};
 use crate::error::GripperCollisionError;
-use crate::grasp::{Grasp, roll_angles, unit_up};
+use crate::grasp::{ContactPair, roll_angles, unit_up};
 use crate::gripper::ParallelGripper;
 use crate::object::ObjectGeometry;
 use crate::report::{Collision, GraspReport, Obstacle, Part, RollReport, Stage};
@@ -26,7 +26,7 @@ pub enum Method {
     /// The course check: 5 segments cast back along the approach.
     Segments,
     /// Closed-pose boxes, approach sweep and closing sweep (exact f64 times of impact).
-    Complete,
+    Swept,
 }
 
 /// The table: the plane `up . p = height` in O; anything of the gripper below it collides.
@@ -48,10 +48,10 @@ pub enum TablePlane {
 /// use nalgebra::Point3;
 /// let v = [Point3::new(0.0, 0.0, 0.0), Point3::new(1.0, 0.0, 0.0), Point3::new(0.0, 1.0, 0.0)];
 /// let object = ObjectGeometry::from_triangles(&v, &[[0, 1, 2]])?;
-/// let checks = Checks::complete(&object).with_roll_count(36)?;
-/// assert_eq!(checks.method(), Method::Complete);
+/// let checks = Checks::swept(&object).with_orientations(36)?;
+/// assert_eq!(checks.method(), Method::Swept);
 /// assert_eq!(checks.table(), TablePlane::LowestPoint);
-/// assert_eq!(checks.roll_count(), 36);
+/// assert_eq!(checks.orientations(), 36);
 /// # Ok::<(), gripper_collision::GripperCollisionError>(())
 /// ```
 #[derive(Debug, Clone, Copy)]
@@ -60,13 +60,13 @@ pub struct Checks<'a> {
     method: Method,
     up_O: Unit<Vector3<f64>>,
     table: TablePlane,
-    roll_count: usize,
+    orientations: usize,
     pre_grasp_distance: f64,
     segment_length: f64,
 }
 
-/// Default number of roll angles (the course's n = 100).
-pub const DEFAULT_ROLL_COUNT: usize = 100;
+/// Default number of roll angles about the grasp axis (orientations; the course's n = 100).
+pub const DEFAULT_ORIENTATIONS: usize = 100;
 /// Default pre-grasp distance (m): the course's "20 cm behind the grasp".
 pub const DEFAULT_PRE_GRASP_DISTANCE: f64 = 0.2;
 
@@ -79,17 +79,17 @@ impl<'a> Checks<'a> {
             method: Method::Segments,
             up_O: Vector3::z_axis(),
             table: TablePlane::None,
-            roll_count: DEFAULT_ROLL_COUNT,
+            orientations: DEFAULT_ORIENTATIONS,
             pre_grasp_distance: DEFAULT_PRE_GRASP_DISTANCE,
             segment_length: DEFAULT_PRE_GRASP_DISTANCE,
         }
     }
 
-    /// The complete check: closed pose, approach from 0.2 m and closing, n = 100 rolls,
+    /// The swept check: closed pose, approach from 0.2 m and closing, n = 100 rolls,
     /// up = +z of O, the table at the object's lowest point.
-    pub fn complete(object: &'a ObjectGeometry) -> Self {
+    pub fn swept(object: &'a ObjectGeometry) -> Self {
         Self {
-            method: Method::Complete,
+            method: Method::Swept,
             table: TablePlane::LowestPoint,
             ..Self::segments(object)
         }
@@ -120,16 +120,16 @@ impl<'a> Checks<'a> {
         })
     }
 
-    /// Use `n` roll angles theta_i = 2 pi i / n.
+    /// Use `n` roll angles about the grasp axis (orientations), theta_i = 2 pi i / n.
     ///
     /// # Errors
-    /// [`GripperCollisionError::ZeroRollCount`] for `n = 0`.
-    pub fn with_roll_count(self, n: usize) -> Result<Self, GripperCollisionError> {
+    /// [`GripperCollisionError::ZeroOrientations`] for `n = 0`.
+    pub fn with_orientations(self, n: usize) -> Result<Self, GripperCollisionError> {
         if n == 0 {
-            return Err(GripperCollisionError::ZeroRollCount);
+            return Err(GripperCollisionError::ZeroOrientations);
         }
         Ok(Self {
-            roll_count: n,
+            orientations: n,
             ..self
         })
     }
@@ -188,9 +188,9 @@ impl<'a> Checks<'a> {
         self.up_O
     }
 
-    /// The number of roll angles.
-    pub fn roll_count(&self) -> usize {
-        self.roll_count
+    /// The number of roll angles about the grasp axis (orientations).
+    pub fn orientations(&self) -> usize {
+        self.orientations
     }
 
     /// The pre-grasp distance (m).
@@ -239,7 +239,7 @@ struct Prepared<'a> {
 
 impl<'a> Prepared<'a> {
     fn new(
-        grasp: &Grasp,
+        grasp: &ContactPair,
         gripper: &ParallelGripper,
         checks: &'a Checks<'a>,
         exhaustive: bool,
@@ -284,7 +284,7 @@ impl<'a> Prepared<'a> {
         ];
         match self.checks.method {
             Method::Segments => self.segments(X_OG, axes[2], sink),
-            Method::Complete => self.complete(X_OG, &axes, sink),
+            Method::Swept => self.swept(X_OG, &axes, sink),
         }
     }
 
@@ -335,7 +335,7 @@ impl<'a> Prepared<'a> {
         false
     }
 
-    fn complete(
+    fn swept(
         &self,
         X_OG: &Isometry3<f64>,
         axes: &[Vector; 3],
@@ -476,7 +476,7 @@ fn first_below(h0: f64, h1: f64, h: f64) -> Option<f64> {
 /// then has no collisions, so use [`check_rolls`] (which says so) or [`first_feasible`] for
 /// planning.
 pub fn check_roll(
-    grasp: &Grasp,
+    grasp: &ContactPair,
     gripper: &ParallelGripper,
     checks: &Checks<'_>,
     theta: f64,
@@ -485,7 +485,7 @@ pub fn check_roll(
     roll_report(&prepared, grasp, theta)
 }
 
-fn roll_report(prepared: &Prepared<'_>, grasp: &Grasp, theta: f64) -> RollReport {
+fn roll_report(prepared: &Prepared<'_>, grasp: &ContactPair, theta: f64) -> RollReport {
     let X_OG = grasp.frame_O(theta, &prepared.checks.up_O);
     let mut collisions = Vec::new();
     prepared.roll(&X_OG, &mut |c| {
@@ -501,12 +501,16 @@ fn roll_report(prepared: &Prepared<'_>, grasp: &Grasp, theta: f64) -> RollReport
 
 /// Checks every roll angle theta_i = 2 pi i / n of a grasp and reports, per roll, every
 /// collision found (which check, which part, what, when and where).
-pub fn check_rolls(grasp: &Grasp, gripper: &ParallelGripper, checks: &Checks<'_>) -> GraspReport {
+pub fn check_rolls(
+    grasp: &ContactPair,
+    gripper: &ParallelGripper,
+    checks: &Checks<'_>,
+) -> GraspReport {
     let width = grasp.width();
     let width_in_range = gripper.accepts_width(width);
     let rolls = if width_in_range {
         let prepared = Prepared::new(grasp, gripper, checks, true);
-        roll_angles(checks.roll_count)
+        roll_angles(checks.orientations)
             .map(|theta| roll_report(&prepared, grasp, theta))
             .collect()
     } else {
@@ -524,19 +528,19 @@ pub fn check_rolls(grasp: &Grasp, gripper: &ParallelGripper, checks: &Checks<'_>
 /// the opening range or every roll collides. Stops each roll at its first collision.
 ///
 /// ```
-/// use gripper_collision::{Checks, Grasp, ObjectGeometry, ParallelGripper, first_feasible};
+/// use gripper_collision::{Checks, ContactPair, ObjectGeometry, ParallelGripper, first_feasible};
 /// use nalgebra::Point3;
 /// // A single triangle far below the grasp: nothing to hit, the table is not in the way.
 /// let v = [Point3::new(0.0, 0.0, -1.0), Point3::new(1.0, 0.0, -1.0), Point3::new(0.0, 1.0, -1.0)];
 /// let object = ObjectGeometry::from_triangles(&v, &[[0, 1, 2]])?;
-/// let grasp = Grasp::new(Point3::new(0.0, -0.01, 0.0), Point3::new(0.0, 0.01, 0.0))?;
-/// let (theta, X_OG) = first_feasible(&grasp, &ParallelGripper::baxter(), &Checks::complete(&object)).unwrap();
+/// let grasp = ContactPair::new(Point3::new(0.0, -0.01, 0.0), Point3::new(0.0, 0.01, 0.0))?;
+/// let (theta, X_OG) = first_feasible(&grasp, &ParallelGripper::baxter(), &Checks::swept(&object)).unwrap();
 /// assert_eq!(theta, 0.0);
 /// assert!((X_OG.translation.vector.norm()) < 1e-15);
 /// # Ok::<(), gripper_collision::GripperCollisionError>(())
 /// ```
 pub fn first_feasible(
-    grasp: &Grasp,
+    grasp: &ContactPair,
     gripper: &ParallelGripper,
     checks: &Checks<'_>,
 ) -> Option<(f64, Isometry3<f64>)> {
@@ -544,7 +548,7 @@ pub fn first_feasible(
         return None;
     }
     let prepared = Prepared::new(grasp, gripper, checks, false);
-    roll_angles(checks.roll_count).find_map(|theta| {
+    roll_angles(checks.orientations).find_map(|theta| {
         let X_OG = grasp.frame_O(theta, &checks.up_O);
         let hit = prepared.roll(&X_OG, &mut |_| true);
         (!hit).then_some((theta, X_OG))
@@ -555,7 +559,7 @@ pub fn first_feasible(
 /// opening range, where nothing is placed), stopping each roll at its first collision: the
 /// fast path for benchmarks and planners that only need a yes/no per roll.
 pub fn count_colliding_rolls(
-    grasp: &Grasp,
+    grasp: &ContactPair,
     gripper: &ParallelGripper,
     checks: &Checks<'_>,
 ) -> usize {
@@ -563,7 +567,7 @@ pub fn count_colliding_rolls(
         return 0;
     }
     let prepared = Prepared::new(grasp, gripper, checks, false);
-    roll_angles(checks.roll_count)
+    roll_angles(checks.orientations)
         .filter(|&theta| {
             let X_OG = grasp.frame_O(theta, &checks.up_O);
             prepared.roll(&X_OG, &mut |_| true)

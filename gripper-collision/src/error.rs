@@ -115,7 +115,7 @@ pub enum GripperCollisionError {
         /// The offending height (m).
         value: f64,
     },
-    /// The number of roll angles is zero.
-    #[error("roll count must be >= 1, got 0")]
-    ZeroRollCount,
+    /// The number of roll angles about the grasp axis (orientations) is zero.
+    #[error("orientations must be >= 1, got 0")]
+    ZeroOrientations,
 }

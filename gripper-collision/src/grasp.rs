@@ -9,7 +9,7 @@ use nalgebra::{
 use crate::error::GripperCollisionError;
 
 /// Below this `sin` of the angle between the closing axis and the up direction, the closing
-/// axis counts as vertical and the roll reference falls back (see [`Grasp::frame_O`]).
+/// axis counts as vertical and the roll reference falls back (see [`ContactPair::frame_O`]).
 pub const VERTICAL_AXIS_TOLERANCE: f64 = 1e-6;
 
 /// The roll angles theta_i = 2 pi i / n, i = 0..n (rad).
@@ -22,16 +22,19 @@ pub fn roll_angles(n: usize) -> impl ExactSizeIterator<Item = f64> + Clone {
     (0..n).map(move |i| TAU * i as f64 / n as f64)
 }
 
-/// A two-finger grasp: contact 1 and contact 2 (m, frame O). The closing axis points from
-/// contact 1 to contact 2; finger 1 presses on contact 1.
+/// A pair of finger contacts for the gripper's geometry checks; see
+/// `grasp_metrics::ContactGrasp` for the grasp the metrics score.
+///
+/// Contact 1 and contact 2 (m, frame O). The closing axis points from contact 1 to contact 2;
+/// finger 1 presses on contact 1.
 #[derive(Debug, Clone, Copy, PartialEq)]
 #[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
-pub struct Grasp {
+pub struct ContactPair {
     p_OC1: Point3<f64>,
     p_OC2: Point3<f64>,
 }
 
-impl Grasp {
+impl ContactPair {
     /// A grasp from its two contacts (m, frame O).
     ///
     /// # Errors
@@ -120,9 +123,9 @@ impl Grasp {
     /// `z(theta) = cos(theta) z0 + sin(theta) x0` (right-handed rotation about y).
     ///
     /// ```
-    /// use gripper_collision::Grasp;
+    /// use gripper_collision::ContactPair;
     /// use nalgebra::{Point3, Unit, Vector3};
-    /// let g = Grasp::new(Point3::new(0.0, -0.015, 0.02), Point3::new(0.0, 0.015, 0.02))?;
+    /// let g = ContactPair::new(Point3::new(0.0, -0.015, 0.02), Point3::new(0.0, 0.015, 0.02))?;
     /// let X_OG = g.frame_O(0.0, &Vector3::z_axis());
     /// // theta = 0: approach straight down, x = y x z = -x_O.
     /// assert!((X_OG.rotation * Vector3::z() - Vector3::new(0.0, 0.0, -1.0)).norm() < 1e-12);
@@ -160,7 +163,7 @@ mod tests {
 
     #[test]
     fn vertical_closing_axis_uses_the_documented_fallback() {
-        let g = Grasp::new(Point3::new(0.1, 0.2, 0.0), Point3::new(0.1, 0.2, 0.03)).unwrap();
+        let g = ContactPair::new(Point3::new(0.1, 0.2, 0.0), Point3::new(0.1, 0.2, 0.03)).unwrap();
         let z0 = g.reference_approach_O(&Vector3::z_axis());
         // Axis = +z: x_O has the smallest |component| (ties go to x), so z0 = +x_O.
         assert!((z0.into_inner() - Vector3::x()).norm() < 1e-12);
@@ -174,11 +177,11 @@ mod tests {
     fn bad_contacts_are_typed_errors() {
         let p = Point3::new(0.0, 0.0, 0.0);
         assert!(matches!(
-            Grasp::new(p, Point3::new(f64::NAN, 0.0, 0.0)),
+            ContactPair::new(p, Point3::new(f64::NAN, 0.0, 0.0)),
             Err(GripperCollisionError::NonFiniteContact { index: 2, .. })
         ));
         assert!(matches!(
-            Grasp::new(p, p),
+            ContactPair::new(p, p),
             Err(GripperCollisionError::CoincidentContacts { .. })
         ));
         assert!(unit_up(Vector3::zeros()).is_err());

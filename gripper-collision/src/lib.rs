@@ -9,7 +9,7 @@
 //!   fingertips at the contacts, the fingertips fully open and the centre of the top of the
 //!   "U", each cast [`Checks::segment_length`] back along the approach; a hit within the
 //!   segment is a collision).
-//! - [`Method::Complete`]: the closed-pose finger and palm boxes against the object (the
+//! - [`Method::Swept`]: the closed-pose finger and palm boxes against the object (the
 //!   fingers' contact pads excepted), the open gripper swept from the pre-grasp pose to the
 //!   grasp pose, and the fingers closing from fully open to the contacts. Times of impact are
 //!   exact in f64: a separating-axis sweep of each box against each triangle of parry3d-f64's
@@ -24,18 +24,18 @@
 //!
 //! # Frames and units
 //! Metres, radians, monogram frame names. The object frame is O. The grasp frame G (`X_OG`,
-//! see [`Grasp::frame_O`]) has its origin at the contact midpoint, y along the closing axis
-//! from contact 1 to contact 2, z the approach direction from palm to fingertips, x = y x z.
+//! see [`ContactPair::frame_O`]) has its origin at the contact midpoint, y along the closing
+//! axis from contact 1 to contact 2, z the approach direction from palm to fingertips, x = y x z.
 //! theta rolls G about y; theta = 0 approaches from above (`-up` projected perpendicular to y)
 //! and theta_i = 2 pi i / n with n = 100 by default. When y is vertical there is no "above";
-//! the documented fallback is in [`Grasp::reference_approach_O`].
+//! the documented fallback is in [`ContactPair::reference_approach_O`].
 //!
 //! # Example
 //! A 6 x 3 x 5 cm box on the table, grasped across its width at mid-height, with a 2 mm
 //! wall beside the finger's path that the course's segments, all in the plane x = 0 of G,
 //! pass by:
 //! ```
-//! use gripper_collision::{Checks, Grasp, ObjectGeometry, ParallelGripper, Part, Stage, check_roll, first_feasible};
+//! use gripper_collision::{Checks, ContactPair, ObjectGeometry, ParallelGripper, Part, Stage, check_roll, first_feasible};
 //! use nalgebra::Point3;
 //!
 //! fn cuboid(v: &mut Vec<Point3<f64>>, t: &mut Vec<[u32; 3]>, lo: [f64; 3], hi: [f64; 3]) {
@@ -52,11 +52,11 @@
 //! let (mut v, mut t) = (Vec::new(), Vec::new());
 //! cuboid(&mut v, &mut t, [-0.03, -0.015, 0.0], [0.03, 0.015, 0.05]);
 //! let gripper = ParallelGripper::baxter();
-//! let grasp = Grasp::new(Point3::new(0.0, -0.015, 0.025), Point3::new(0.0, 0.015, 0.025))?;
+//! let grasp = ContactPair::new(Point3::new(0.0, -0.015, 0.025), Point3::new(0.0, 0.015, 0.025))?;
 //!
 //! // The bare box: reachable straight from above.
 //! let object = ObjectGeometry::from_triangles(&v, &t)?;
-//! let (theta, X_OG) = first_feasible(&grasp, &gripper, &Checks::complete(&object)).unwrap();
+//! let (theta, X_OG) = first_feasible(&grasp, &gripper, &Checks::swept(&object)).unwrap();
 //! assert_eq!(theta, 0.0);
 //! assert!((X_OG.translation.z - 0.025).abs() < 1e-15);
 //!
@@ -64,7 +64,7 @@
 //! cuboid(&mut v, &mut t, [0.002, -0.035, 0.0], [0.004, -0.030, 0.07]);
 //! let object = ObjectGeometry::from_triangles(&v, &t)?;
 //! assert!(check_roll(&grasp, &gripper, &Checks::segments(&object), 0.0).is_feasible());
-//! let report = check_roll(&grasp, &gripper, &Checks::complete(&object), 0.0);
+//! let report = check_roll(&grasp, &gripper, &Checks::swept(&object), 0.0);
 //! let hit = report.collisions[0];
 //! assert_eq!((hit.stage, hit.part), (Stage::Approach, Part::Finger1));
 //! // The fingertip starts 0.2 m above the contacts and meets the wall top (z = 0.07) after
@@ -76,8 +76,8 @@
 //! # Inputs from other crates
 //! The object is any triangle mesh in O: a `mesh-sampling` `MeshSurface` becomes one with
 //! `ObjectGeometry::from_triangles(surface.vertices(), surface.triangles())`, and one of its
-//! candidate grasps with `Grasp::new(c.contacts[0].p_OS, c.contacts[1].p_OS)`. This crate does not
-//! depend on mesh-sampling, so either side can change its internals freely.
+//! candidate grasps with `ContactPair::new(c.contacts[0].p_OS, c.contacts[1].p_OS)`. This crate
+//! does not depend on mesh-sampling, so either side can change its internals freely.
 //!
 //! # Model
 //! See [`ParallelGripper`] for the box geometry and [`GripperParams`] for Baxter's numbers and
@@ -101,11 +101,11 @@ mod report;
 mod sweep;
 
 pub use check::{
-    Checks, DEFAULT_PRE_GRASP_DISTANCE, DEFAULT_ROLL_COUNT, Method, TABLE_TOLERANCE, TablePlane,
+    Checks, DEFAULT_ORIENTATIONS, DEFAULT_PRE_GRASP_DISTANCE, Method, TABLE_TOLERANCE, TablePlane,
     check_roll, check_rolls, count_colliding_rolls, first_feasible,
 };
 pub use error::GripperCollisionError;
-pub use grasp::{Grasp, VERTICAL_AXIS_TOLERANCE, roll_angles};
+pub use grasp::{ContactPair, VERTICAL_AXIS_TOLERANCE, roll_angles};
 pub use gripper::{BAXTER_STROKE, GripperParams, ParallelGripper};
 pub use object::ObjectGeometry;
 pub use report::{Collision, GraspReport, Obstacle, Part, RollReport, Stage};

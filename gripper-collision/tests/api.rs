@@ -3,7 +3,7 @@
 mod common;
 
 use gripper_collision::{
-    BAXTER_STROKE, Checks, Grasp, GripperCollisionError, GripperParams, ObjectGeometry,
+    BAXTER_STROKE, Checks, ContactPair, GripperCollisionError, GripperParams, ObjectGeometry,
     ParallelGripper, TablePlane, roll_angles,
 };
 use nalgebra::{Point3, Vector3};
@@ -44,15 +44,15 @@ fn meshes_are_validated() {
 #[test]
 fn checks_are_validated() {
     let obj = common::cuboid(Point3::new(-1.0, -1.0, 0.5), Point3::new(1.0, 1.0, 1.0)).object();
-    let c = Checks::complete(&obj);
-    assert_eq!(c.roll_count(), 100);
+    let c = Checks::swept(&obj);
+    assert_eq!(c.orientations(), 100);
     assert_eq!(c.pre_grasp_distance(), 0.2);
     assert_eq!(c.segment_length(), 0.2);
     assert_eq!(c.table_height(), Some(0.5));
     assert_eq!(c.up_O(), Vector3::z_axis());
     assert_eq!(
-        c.with_roll_count(0).unwrap_err(),
-        GripperCollisionError::ZeroRollCount
+        c.with_orientations(0).unwrap_err(),
+        GripperCollisionError::ZeroOrientations
     );
     assert!(c.with_pre_grasp_distance(-0.1).is_err());
     assert!(c.with_pre_grasp_distance(f64::NAN).is_err());
@@ -124,7 +124,7 @@ fn roll_angles_and_frames() {
     assert!((t[1] - std::f64::consts::TAU / 100.0).abs() < 1e-15);
     assert!((t[99] - std::f64::consts::TAU * 0.99).abs() < 1e-15);
     // Tilted closing axis: theta = 0 approaches along -z projected perpendicular to y.
-    let g = Grasp::new(Point3::new(0.0, 0.0, 0.0), Point3::new(0.0, 0.03, 0.04)).unwrap();
+    let g = ContactPair::new(Point3::new(0.0, 0.0, 0.0), Point3::new(0.0, 0.03, 0.04)).unwrap();
     assert!((g.width() - 0.05).abs() < 1e-15);
     assert_eq!(g.midpoint_O(), Point3::new(0.0, 0.015, 0.02));
     assert_eq!(g.p_OC1(), Point3::origin());

@@ -1,11 +1,11 @@
 //! Invariants: rigid-motion invariance, monotonicity under shrinking the gripper, and the
-//! complete check rejecting everything the course check rejects.
+//! swept check rejecting everything the course check rejects.
 
 mod common;
 
 use common::{MeshBuf, cuboid};
 use gripper_collision::{
-    Checks, Grasp, GraspReport, GripperParams, Method, ObjectGeometry, ParallelGripper,
+    Checks, ContactPair, GraspReport, GripperParams, Method, ObjectGeometry, ParallelGripper,
     check_rolls, count_colliding_rolls,
 };
 use nalgebra::{Isometry3, Point3, Translation3, UnitQuaternion, Vector3};
@@ -16,7 +16,7 @@ use proptest::prelude::*;
 #[derive(Debug, Clone)]
 struct Scene {
     mesh: MeshBuf,
-    grasp: Grasp,
+    grasp: ContactPair,
 }
 
 fn scene() -> impl Strategy<Value = Scene> {
@@ -32,7 +32,7 @@ fn scene() -> impl Strategy<Value = Scene> {
                 Point3::new(ox - ex, oy - ey, oz - ez),
                 Point3::new(ox + ex, oy + ey, oz + ez),
             ));
-            let grasp = Grasp::new(
+            let grasp = ContactPair::new(
                 Point3::new(u * hx, -hy, v * hz),
                 Point3::new(u * hx, hy, v * hz),
             )
@@ -69,11 +69,11 @@ proptest! {
         let object = s.mesh.object();
         let moved = object.transformed(&X).unwrap();
         let grasp = s.grasp.transformed(&X);
-        for method in [Method::Complete, Method::Segments] {
-            let a = Checks::complete(&object).with_method(method).with_roll_count(ROLLS).unwrap();
-            let b = Checks::complete(&moved)
+        for method in [Method::Swept, Method::Segments] {
+            let a = Checks::swept(&object).with_method(method).with_orientations(ROLLS).unwrap();
+            let b = Checks::swept(&moved)
                 .with_method(method)
-                .with_roll_count(ROLLS)
+                .with_orientations(ROLLS)
                 .unwrap()
                 .with_up(X.rotation * Vector3::z())
                 .unwrap();
@@ -101,7 +101,7 @@ proptest! {
         let base = ParallelGripper::new(GripperParams { pad_clearance: 1e-4, ..GripperParams::default() }).unwrap();
         let small = base.scaled(scale).unwrap();
         let object = s.mesh.object();
-        let checks = Checks::complete(&object).with_roll_count(ROLLS).unwrap();
+        let checks = Checks::swept(&object).with_orientations(ROLLS).unwrap();
         let big = colliding(&check_rolls(&s.grasp, &base, &checks));
         let little = colliding(&check_rolls(&s.grasp, &small, &checks));
         for (i, (b, l)) in big.iter().zip(&little).enumerate() {
@@ -121,13 +121,13 @@ proptest! {
         let p = gripper.params();
         prop_assert!(p.palm_size.y / 2.0 >= gripper.open_width() / 2.0 + p.finger_thickness / 2.0);
         let object = s.mesh.object();
-        let complete = Checks::complete(&object).with_roll_count(ROLLS).unwrap();
-        prop_assert!(complete.segment_length() <= complete.pre_grasp_distance() + p.palm_offset + p.palm_size.z);
-        let segments = complete.with_method(Method::Segments);
+        let swept = Checks::swept(&object).with_orientations(ROLLS).unwrap();
+        prop_assert!(swept.segment_length() <= swept.pre_grasp_distance() + p.palm_offset + p.palm_size.z);
+        let segments = swept.with_method(Method::Segments);
         let seg = colliding(&check_rolls(&s.grasp, &gripper, &segments));
-        let full = colliding(&check_rolls(&s.grasp, &gripper, &complete));
+        let full = colliding(&check_rolls(&s.grasp, &gripper, &swept));
         for (i, (a, b)) in seg.iter().zip(&full).enumerate() {
-            prop_assert!(!a || *b, "roll {i}: segments collide but the complete check passes");
+            prop_assert!(!a || *b, "roll {i}: segments collide but the swept check passes");
         }
     }
 }
@@ -144,21 +144,21 @@ fn the_segment_implication_is_not_vacuous() {
         Point3::new(0.01, 0.03, 0.16),
     ));
     let object: ObjectGeometry = mesh.object();
-    let grasp = Grasp::new(
+    let grasp = ContactPair::new(
         Point3::new(0.0, -0.015, 0.025),
         Point3::new(0.0, 0.015, 0.025),
     )
     .unwrap();
     let gripper = ParallelGripper::baxter();
-    let complete = Checks::complete(&object).with_roll_count(ROLLS).unwrap();
-    let course = Checks::segments(&object).with_roll_count(ROLLS).unwrap();
+    let swept = Checks::swept(&object).with_orientations(ROLLS).unwrap();
+    let course = Checks::segments(&object).with_orientations(ROLLS).unwrap();
     let seg = colliding(&check_rolls(&grasp, &gripper, &course));
-    let full = colliding(&check_rolls(&grasp, &gripper, &complete));
+    let full = colliding(&check_rolls(&grasp, &gripper, &swept));
     assert!(seg[0] && full[0]);
     for (a, b) in seg.iter().zip(&full) {
         assert!(!a || *b);
     }
-    // The complete check rejects strictly more rolls here (the table the course ignores).
+    // The swept check rejects strictly more rolls here (the table the course ignores).
     let (ns, nf) = (
         seg.iter().filter(|&&c| c).count(),
         full.iter().filter(|&&c| c).count(),

@@ -7,18 +7,18 @@ use std::f64::consts::PI;
 
 use common::{MeshBuf, cuboid, tube};
 use gripper_collision::{
-    Checks, Grasp, Method, Obstacle, ParallelGripper, Part, Stage, TablePlane, check_roll,
+    Checks, ContactPair, Method, Obstacle, ParallelGripper, Part, Stage, TablePlane, check_roll,
     check_rolls, count_colliding_rolls, first_feasible,
 };
 use nalgebra::{Point3, Vector3};
 
 /// 6 x 3 x 5 cm box on the table z = 0, grasped across its 3 cm width at mid-height.
-fn box_scene() -> (MeshBuf, Grasp) {
+fn box_scene() -> (MeshBuf, ContactPair) {
     let b = cuboid(
         Point3::new(-0.03, -0.015, 0.0),
         Point3::new(0.03, 0.015, 0.05),
     );
-    let g = Grasp::new(
+    let g = ContactPair::new(
         Point3::new(0.0, -0.015, 0.025),
         Point3::new(0.0, 0.015, 0.025),
     )
@@ -39,14 +39,14 @@ fn box_across_its_width_from_above_is_feasible_at_theta_0() {
     let (mesh, grasp) = box_scene();
     let object = mesh.object();
     let gripper = ParallelGripper::baxter();
-    for checks in [Checks::complete(&object), Checks::segments(&object)] {
+    for checks in [Checks::swept(&object), Checks::segments(&object)] {
         let (theta, X_OG) = first_feasible(&grasp, &gripper, &checks).unwrap();
         assert_eq!(theta, 0.0);
         assert!((X_OG.rotation * Vector3::z() - Vector3::new(0.0, 0.0, -1.0)).norm() < 1e-12);
         assert!((X_OG.rotation * Vector3::y() - Vector3::y()).norm() < 1e-12);
         assert!((X_OG.translation.vector - Vector3::new(0.0, 0.0, 0.025)).norm() < 1e-15);
     }
-    let report = check_rolls(&grasp, &gripper, &Checks::complete(&object));
+    let report = check_rolls(&grasp, &gripper, &Checks::swept(&object));
     assert!(report.width_in_range);
     assert_eq!(report.rolls.len(), 100);
     assert!((report.width - 0.03).abs() < 1e-15);
@@ -77,7 +77,7 @@ fn box_across_its_width_from_above_is_feasible_at_theta_0() {
     let feasible = report.feasible_count();
     assert!((51..100).contains(&feasible), "{feasible}");
     assert_eq!(
-        count_colliding_rolls(&grasp, &gripper, &Checks::complete(&object)),
+        count_colliding_rolls(&grasp, &gripper, &Checks::swept(&object)),
         100 - feasible
     );
 }
@@ -89,9 +89,9 @@ fn a_wall_only_the_swept_check_catches() {
     let object = mesh.object();
     let gripper = ParallelGripper::baxter();
     let one_roll = |m: Method| {
-        Checks::complete(&object)
+        Checks::swept(&object)
             .with_method(m)
-            .with_roll_count(1)
+            .with_orientations(1)
             .unwrap()
     };
     // The course check passes theta = 0: all five segments lie in the plane x = 0 of G and the
@@ -102,10 +102,10 @@ fn a_wall_only_the_swept_check_catches() {
         first_feasible(&grasp, &gripper, &one_roll(Method::Segments)).map(|r| r.0),
         Some(0.0)
     );
-    // The complete check: the open finger 1 (10 mm wide, at y from -39.3 to -25.8 mm) comes
+    // The swept check: the open finger 1 (10 mm wide, at y from -39.3 to -25.8 mm) comes
     // down on the wall's top at z = 0.07. Its tip starts at z = 0.025 + 0.2 and meets the wall
     // after 0.155 m, i.e. at time 0.155 / 0.2 = 0.775.
-    let full = check_roll(&grasp, &gripper, &one_roll(Method::Complete), 0.0);
+    let full = check_roll(&grasp, &gripper, &one_roll(Method::Swept), 0.0);
     // Two findings: the approach hits the wall, and the open finger's start pose for closing
     // (the approach's end) is inside it.
     assert_eq!(full.collisions.len(), 2, "{:?}", full.collisions);
@@ -130,11 +130,11 @@ fn a_wall_only_the_swept_check_catches() {
         c.p_O
     );
     assert_eq!(
-        first_feasible(&grasp, &gripper, &one_roll(Method::Complete)),
+        first_feasible(&grasp, &gripper, &one_roll(Method::Swept)),
         None
     );
-    // Over all rolls the complete check still finds a way around the wall.
-    let (theta, _) = first_feasible(&grasp, &gripper, &Checks::complete(&object)).unwrap();
+    // Over all rolls the swept check still finds a way around the wall.
+    let (theta, _) = first_feasible(&grasp, &gripper, &Checks::swept(&object)).unwrap();
     assert!(theta > 0.0);
 }
 
@@ -144,7 +144,7 @@ fn a_grasp_below_the_table_is_rejected() {
     let object = mesh.object();
     let gripper = ParallelGripper::baxter();
     // The table at 3 cm: the contacts (2.5 cm) and the fingertips are under it.
-    let checks = Checks::complete(&object)
+    let checks = Checks::swept(&object)
         .with_table(TablePlane::Height(0.03))
         .unwrap();
     assert_eq!(checks.table_height(), Some(0.03));
@@ -188,9 +188,9 @@ fn a_grasp_below_the_table_is_rejected() {
 }
 
 /// Tube about z, 10 cm tall: finger 1 must go into the bore to reach the inner wall.
-fn nozzle(r_in: f64, wall: f64) -> (MeshBuf, Grasp) {
+fn nozzle(r_in: f64, wall: f64) -> (MeshBuf, ContactPair) {
     let mesh = tube(r_in, r_in + wall, 0.1, 64);
-    let grasp = Grasp::new(
+    let grasp = ContactPair::new(
         Point3::new(r_in, 0.0, 0.07),
         Point3::new(r_in + wall, 0.0, 0.07),
     )
@@ -211,8 +211,8 @@ fn a_finger_that_must_enter_a_narrow_hole_is_caught_only_by_the_complete_check()
         first_feasible(&grasp, &gripper, &course).map(|r| r.0),
         Some(0.0)
     );
-    let complete = Checks::complete(&object);
-    let r = check_roll(&grasp, &gripper, &complete, 0.0);
+    let swept = Checks::swept(&object);
+    let r = check_roll(&grasp, &gripper, &swept, 0.0);
     assert!(r.collisions.iter().any(|c| c.part == Part::Finger1
         && c.stage == Stage::Approach
         && c.obstacle == Obstacle::Object));
@@ -230,7 +230,7 @@ fn a_finger_that_must_enter_a_narrow_hole_is_caught_only_by_the_complete_check()
         .unwrap();
     assert!((hit.p_O.z - 0.1).abs() < 1e-9, "{:?}", hit.p_O);
     assert!((hit.time - 0.85).abs() < 1e-9, "{}", hit.time);
-    assert_eq!(first_feasible(&grasp, &gripper, &complete), None);
+    assert_eq!(first_feasible(&grasp, &gripper, &swept), None);
 }
 
 #[test]
@@ -239,7 +239,7 @@ fn a_finger_that_fits_the_hole_passes() {
     let (mesh, grasp) = nozzle(0.02, 0.02);
     let object = mesh.object();
     let gripper = ParallelGripper::baxter();
-    let r = check_roll(&grasp, &gripper, &Checks::complete(&object), 0.0);
+    let r = check_roll(&grasp, &gripper, &Checks::swept(&object), 0.0);
     assert!(r.is_feasible(), "{:?}", r.collisions);
 }
 
@@ -254,7 +254,7 @@ fn closing_onto_a_bump_between_open_and_closed_is_caught() {
     ));
     let object = mesh.object();
     let gripper = ParallelGripper::baxter();
-    let r = check_roll(&grasp, &gripper, &Checks::complete(&object), 0.0);
+    let r = check_roll(&grasp, &gripper, &Checks::swept(&object), 0.0);
     let c = r
         .collisions
         .iter()
@@ -281,21 +281,21 @@ fn widths_outside_the_opening_range_are_not_placed() {
         Point3::new(0.03, 0.03, 0.05),
     );
     let object = b.object();
-    let grasp = Grasp::new(
+    let grasp = ContactPair::new(
         Point3::new(0.0, -0.03, 0.025),
         Point3::new(0.0, 0.03, 0.025),
     )
     .unwrap();
     let gripper = ParallelGripper::baxter();
-    let report = check_rolls(&grasp, &gripper, &Checks::complete(&object));
+    let report = check_rolls(&grasp, &gripper, &Checks::swept(&object));
     assert!(!report.width_in_range);
     assert!(report.rolls.is_empty());
     assert_eq!(
-        first_feasible(&grasp, &gripper, &Checks::complete(&object)),
+        first_feasible(&grasp, &gripper, &Checks::swept(&object)),
         None
     );
     assert_eq!(
-        count_colliding_rolls(&grasp, &gripper, &Checks::complete(&object)),
+        count_colliding_rolls(&grasp, &gripper, &Checks::swept(&object)),
         0
     );
 }

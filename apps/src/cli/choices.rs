@@ -61,7 +61,7 @@ impl MetricArg {
         Ok(match self {
             MetricArg::RobustForceClosure => Metric::RobustForceClosure(RobustParams::default()),
             MetricArg::FerrariCanny => Metric::FerrariCannySampled(SampledParams::default()),
-            MetricArg::ExactEpsilon => Metric::Epsilon,
+            MetricArg::ExactEpsilon => Metric::ExactEpsilon,
             MetricArg::Gravity => Metric::GravityResistance(
                 Gravity::new(mass, COURSE_GRAVITY).map_err(|e| format!("--mass: {e}"))?,
             ),
@@ -238,7 +238,10 @@ mod tests {
 
     #[test]
     fn metrics_map_with_their_parameters() {
-        assert_eq!(MetricArg::ExactEpsilon.metric(0.1), Ok(Metric::Epsilon));
+        assert_eq!(
+            MetricArg::ExactEpsilon.metric(0.1),
+            Ok(Metric::ExactEpsilon)
+        );
         let Ok(Metric::GravityResistance(g)) = MetricArg::Gravity.metric(0.3) else {
             panic!("gravity maps to gravity resistance");
         };

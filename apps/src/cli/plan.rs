@@ -61,7 +61,7 @@ pub struct PlannerArgs {
     /// Roll angles about the closing axis checked per grasp.
     #[arg(long, default_value_t = 100)]
     pub orientations: usize,
-    /// Collision check: the course's segments or the complete swept check with the table.
+    /// Collision check: the course's segments or the swept check with the table.
     #[arg(long, value_enum, default_value_t = CollisionArg::Swept)]
     pub collision: CollisionArg,
     /// Baxter's finger set: `narrow` (contacts 0.01-0.04 m apart, the course) or `wide`
@@ -78,7 +78,7 @@ pub struct PlannerArgs {
     /// reach while clearing the table by `--table-clearance` (`compare`: the course's 0.03).
     #[arg(long, allow_negative_numbers = true)]
     pub min_height: Option<f64>,
-    /// How far the gripper must stay above the table (m) in the complete collision check.
+    /// How far the gripper must stay above the table (m) in the swept collision check.
     /// Default 0.005 (`compare`: 0, the course's check).
     #[arg(long, allow_negative_numbers = true)]
     pub table_clearance: Option<f64>,
@@ -153,7 +153,7 @@ pub struct ParamsJson {
     pub min_width: f64,
     pub max_width: f64,
     pub min_height: f64,
-    /// Clearance kept above the table in the complete check (m).
+    /// Clearance kept above the table in the swept check (m).
     pub table_clearance: f64,
     /// `narrow` or `wide`.
     pub fingers: &'static str,

@@ -238,8 +238,9 @@ fn score_one(
         .iter()
         .map(|s| s.to_contact().map_err(|e| e.to_string()))
         .collect();
-    let grasp = contacts
-        .and_then(|cs| grasp_metrics::Grasp::new(&cs, model, space).map_err(|e| e.to_string()));
+    let grasp = contacts.and_then(|cs| {
+        grasp_metrics::ContactGrasp::new(&cs, model, space).map_err(|e| e.to_string())
+    });
     let mut generators = None;
     match &grasp {
         Ok(g) => {

@@ -2,7 +2,7 @@
 #![allow(dead_code)]
 
 use friction_cone::{Contact, ContactModel, Surface, SurfaceError, SurfacePoint, WrenchSpace};
-use grasp_metrics::Grasp;
+use grasp_metrics::ContactGrasp;
 use nalgebra::{Point3, Unit, Vector3};
 
 /// A closed surface of revolution about the z axis of O: the profile `(r, z)` polyline runs from
@@ -117,12 +117,12 @@ impl Surface for Revolved {
 }
 
 /// The antipodal grasp of a `radius` sphere along x, rho = radius.
-pub fn sphere_antipodal(radius: f64, mu: f64, k: usize, gamma: f64) -> Grasp {
+pub fn sphere_antipodal(radius: f64, mu: f64, k: usize, gamma: f64) -> ContactGrasp {
     let contacts = [
         Contact::new(Point3::new(radius, 0.0, 0.0), -Vector3::x()).unwrap(),
         Contact::new(Point3::new(-radius, 0.0, 0.0), Vector3::x()).unwrap(),
     ];
-    Grasp::new(
+    ContactGrasp::new(
         &contacts,
         ContactModel::new(mu, k, gamma).unwrap(),
         WrenchSpace::new(Point3::origin(), radius).unwrap(),
@@ -139,12 +139,12 @@ pub fn sphere_grasp(
     mu: f64,
     k: usize,
     gamma: f64,
-) -> Grasp {
+) -> ContactGrasp {
     let c = |d: Vector3<f64>| {
         let d = d.normalize();
         Contact::new(Point3::from(d * radius), -d).unwrap()
     };
-    Grasp::new(
+    ContactGrasp::new(
         &[c(d1), c(d2)],
         ContactModel::new(mu, k, gamma).unwrap(),
         WrenchSpace::new(Point3::origin(), radius).unwrap(),
@@ -153,7 +153,7 @@ pub fn sphere_grasp(
 }
 
 /// The pawn grasped across its waist at height z (contacts on the revolved surface at +-x).
-pub fn pawn_grasp(z: f64, mu: f64, k: usize, gamma: f64) -> (Revolved, Grasp) {
+pub fn pawn_grasp(z: f64, mu: f64, k: usize, gamma: f64) -> (Revolved, ContactGrasp) {
     let pawn = Revolved::pawn();
     let c = |x: f64| {
         pawn.project(&Point3::new(x, 0.0, z))
@@ -163,7 +163,7 @@ pub fn pawn_grasp(z: f64, mu: f64, k: usize, gamma: f64) -> (Revolved, Grasp) {
     };
     let contacts = [c(0.05), c(-0.05)];
     let p_OC = Point3::new(0.0, 0.0, 0.045);
-    let grasp = Grasp::with_surface_rho(
+    let grasp = ContactGrasp::with_surface_rho(
         &contacts,
         ContactModel::new(mu, k, gamma).unwrap(),
         p_OC,
