@@ -180,8 +180,10 @@ pub struct CameraInfo {
 /// A camera described the way the JSON camera file lays it out: `width`, `height`, `K` (9 numbers,
 /// row-major), `D` (5 plumb-bob coefficients) and `X_WC` (16 numbers, row-major homogeneous
 /// transform, translation in metres). Convert with [`Camera::from_file_fields`].
-#[derive(Debug, Clone, PartialEq)]
-#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+///
+/// Available with the `serde` feature, which also derives its `Serialize`/`Deserialize`.
+#[cfg(feature = "serde")]
+#[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct CameraFile {
     /// Image width, pixels.
     pub width: u32,
@@ -272,6 +274,8 @@ impl Camera {
 
     /// The camera in the layout of the JSON camera file: the inverse of
     /// [`Camera::from_file_fields`] (`K` and `X_WC` row-major, `D` as `(k1, k2, p1, p2, k3)`).
+    /// Available with the `serde` feature.
+    #[cfg(feature = "serde")]
     pub fn to_file_fields(&self) -> CameraFile {
         let k = &self.intrinsics;
         let d = &self.distortion;
@@ -287,7 +291,8 @@ impl Camera {
 
     /// Builds a camera from `K` (9, row-major), `D` (5) and `X_WC` (16, row-major) as they appear
     /// in the JSON camera file. `K` must have bottom row `0 0 1` and `K[1][0] = 0`; `X_WC` must be
-    /// rigid to 1e-6 (it is then re-orthonormalised).
+    /// rigid to 1e-6 (it is then re-orthonormalised). Available with the `serde` feature.
+    #[cfg(feature = "serde")]
     pub fn from_file_fields(file: &CameraFile) -> Result<Self, CameraError> {
         let k = &file.K;
         if k.len() != 9 {

@@ -119,6 +119,163 @@ pub fn subpixel_boundary(
     out
 }
 
+/// The colour direction of a blob: the mean colour of its interior pixels (those whose four
+/// neighbours are in the blob too), scaled to unit length; the mean of all its pixels when it has
+/// no interior. Every face of a uniformly coloured cube, however it is lit, has this direction.
+pub(crate) fn blob_colour_direction(
+    mask: &[bool],
+    rgb: &[[u8; 3]],
+    w: usize,
+    h: usize,
+) -> Option<[f64; 3]> {
+    let inside = |x: usize, y: usize| mask[y * w + x];
+    let (mut interior_sum, mut all_sum) = ([0.0f64; 3], [0.0f64; 3]);
+    for y in 0..h {
+        for x in 0..w {
+            if !inside(x, y) {
+                continue;
+            }
+            let c = rgb[y * w + x].map(f64::from);
+            let interior = x > 0
+                && y > 0
+                && x + 1 < w
+                && y + 1 < h
+                && inside(x - 1, y)
+                && inside(x + 1, y)
+                && inside(x, y - 1)
+                && inside(x, y + 1);
+            for k in 0..3 {
+                all_sum[k] += c[k];
+                if interior {
+                    interior_sum[k] += c[k];
+                }
+            }
+        }
+    }
+    let m = if interior_sum.iter().any(|&v| v > 0.0) {
+        interior_sum
+    } else {
+        all_sum
+    };
+    let n = m.iter().map(|v| v * v).sum::<f64>().sqrt();
+    (n > 0.0).then(|| m.map(|v| v / n))
+}
+
+/// Sub-pixel boundary points of a blob of colour direction `face` (see
+/// [`blob_colour_direction`]): for every boundary pixel `c` (inside) and each of its
+/// 4-neighbours `q` outside the blob, the point on the line through `c` and `q` where the blob
+/// covers half a pixel, within 2 pixels of `c`. Coordinates are in the region's pixels.
+///
+/// Coverage comes from unmixing each pixel of the profile `c - 3 .. c + 3` as
+/// `a * face + b * background`, the background being the colour 2 (else 3) pixels outside:
+/// `1 - b` is linear in how much of the pixel the blob covers, whatever the brightness of the
+/// face (or faces) next to the edge. Saturation, cut at one level (as [`subpixel_boundary`]
+/// does), is not: a mixed pixel's saturation reaches half the face's only where the face covers
+/// `T / (V_face + T)` of it (`T` the grey background's value), so edges along faces darker
+/// than the table move inwards and along brighter ones outwards, by up to about half a pixel
+/// under a directional light, which turns the fitted outline. A level taken from the face
+/// further inside fails the other way, on a dark face seen almost edge-on in front of a bright
+/// one. When the background's colour is too close to black or to the face's direction for
+/// unmixing, the profile's chroma, cut half-way between its values inside and outside, stands
+/// in.
+pub(crate) fn subpixel_boundary_unmixed(
+    chain: &[(i32, i32)],
+    mask: &[bool],
+    rgb: &[[u8; 3]],
+    w: usize,
+    h: usize,
+    face: [f64; 3],
+) -> Vec<Point2<f64>> {
+    type Sample = Option<([f64; 3], bool)>;
+    let at = |x: i32, y: i32| -> Sample {
+        (x >= 0 && y >= 0 && (x as usize) < w && (y as usize) < h).then(|| {
+            let j = y as usize * w + x as usize;
+            (rgb[j].map(f64::from), mask[j])
+        })
+    };
+    let chroma = |c: &[f64; 3]| c[0].max(c[1]).max(c[2]) - c[0].min(c[1]).min(c[2]);
+    let mean = |v: &[Option<[f64; 3]>]| -> Option<[f64; 3]> {
+        let n = v.iter().flatten().count();
+        (n > 0).then(|| {
+            let mut m = [0.0; 3];
+            for c in v.iter().flatten() {
+                for k in 0..3 {
+                    m[k] += c[k] / n as f64;
+                }
+            }
+            m
+        })
+    };
+    let dot = |a: &[f64; 3], b: &[f64; 3]| a[0] * b[0] + a[1] * b[1] + a[2] * b[2];
+    let mut seen = vec![0u8; w * h];
+    let mut out = Vec::with_capacity(chain.len() * 2);
+    for &(x, y) in chain {
+        let i = y as usize * w + x as usize;
+        for (k, (dx, dy)) in [(1i32, 0i32), (-1, 0), (0, 1), (0, -1)]
+            .into_iter()
+            .enumerate()
+        {
+            if seen[i] & (1 << k) != 0 {
+                continue;
+            }
+            seen[i] |= 1 << k;
+            if !matches!(at(x + dx, y + dy), Some((_, false))) {
+                continue;
+            }
+            // The profile along the step, t = -3..=3 pixels from c (t = 1 is q).
+            let prof: [Sample; 7] =
+                std::array::from_fn(|m| at(x + (m as i32 - 3) * dx, y + (m as i32 - 3) * dy));
+            let colour = |t: i32| prof[(t + 3) as usize].map(|p| p.0);
+            let inside = |t: i32| prof[(t + 3) as usize].filter(|p| p.1).map(|p| p.0);
+            let outside = |t: i32| prof[(t + 3) as usize].filter(|p| !p.1).map(|p| p.0);
+            // The background nearest the edge that the blob does not reach (2 pixels out, where
+            // a 0.7 px blur leaves under 1% of the blob): a contact shadow or the table's grain
+            // a few pixels further out would bias the coverage.
+            let Some(bg) = outside(2).or_else(|| outside(3)).or_else(|| colour(1)) else {
+                continue;
+            };
+            // Coverage of each profile pixel: least squares of p = a face + b bg, coverage 1 - b.
+            let (ff, fb, bb) = (dot(&face, &face), dot(&face, &bg), dot(&bg, &bg));
+            let det = ff * bb - fb * fb;
+            let coverage: [Option<f64>; 7] = if bb > 400.0 && det > 0.05 * ff * bb {
+                std::array::from_fn(|m| {
+                    prof[m].map(|(p, _)| 1.0 - (ff * dot(&bg, &p) - fb * dot(&face, &p)) / det)
+                })
+            } else {
+                // Chroma between its local values inside and outside.
+                let hi = mean(&[inside(-2), inside(-3)])
+                    .or_else(|| inside(-1))
+                    .or_else(|| colour(0))
+                    .map_or(0.0, |c| chroma(&c));
+                let lo = chroma(&bg);
+                if hi <= lo {
+                    [None; 7]
+                } else {
+                    std::array::from_fn(|m| prof[m].map(|(p, _)| (chroma(&p) - lo) / (hi - lo)))
+                }
+            };
+            let cov = |t: i32| coverage[(t + 3) as usize];
+            // The half-coverage crossing nearest the mask's edge: between c and q first, then
+            // further in or out.
+            let mut t_edge = 0.5;
+            for t in [0, -1, 1, -2] {
+                if let (Some(a), Some(b)) = (cov(t), cov(t + 1))
+                    && a >= 0.5
+                    && b < 0.5
+                {
+                    t_edge = f64::from(t) + (a - 0.5) / (a - b);
+                    break;
+                }
+            }
+            out.push(Point2::new(
+                f64::from(x) + t_edge * f64::from(dx),
+                f64::from(y) + t_edge * f64::from(dy),
+            ));
+        }
+    }
+    out
+}
+
 fn cross(o: &Point2<f64>, a: &Point2<f64>, b: &Point2<f64>) -> f64 {
     (a.x - o.x) * (b.y - o.y) - (a.y - o.y) * (b.x - o.x)
 }
@@ -231,6 +388,50 @@ mod tests {
         assert_eq!(trace_outer(&m, 3, 1), vec![(1, 0)]);
         let m = [true, true, true];
         assert_eq!(trace_outer(&m, 3, 1), vec![(0, 0), (1, 0), (2, 0), (1, 0)]);
+    }
+
+    /// A face covering `x < edge` on rows 2..8 of a grey table, its right edge blurred into a
+    /// 2-pixel linear ramp (coverage `0.5 + (edge - x) / 2` at pixel centre `x`).
+    fn face_on_table(face: [f64; 3], table: f64, edge: f64) -> (Vec<[u8; 3]>, Vec<bool>) {
+        let (w, h) = (20, 10);
+        let mut rgb = vec![[0u8; 3]; w * h];
+        let mut mask = vec![false; w * h];
+        for y in 0..h {
+            for x in 0..w {
+                let a = if (2..8).contains(&y) {
+                    (0.5 + (edge - x as f64) / 2.0).clamp(0.0, 1.0) * f64::from(u8::from(x >= 2))
+                } else {
+                    0.0
+                };
+                rgb[y * w + x] = face.map(|f| (a * f + (1.0 - a) * table).round() as u8);
+                mask[y * w + x] = a > 0.3;
+            }
+        }
+        (rgb, mask)
+    }
+
+    #[test]
+    fn unmixed_edges_do_not_depend_on_the_face_brightness() {
+        let (w, h) = (20, 10);
+        let albedo = [200.0, 30.0, 35.0];
+        for gain in [0.36, 0.6, 0.85, 1.2] {
+            for edge in [10.0, 10.3, 10.5, 10.8] {
+                let face = albedo.map(|c| c * gain);
+                let (rgb, mask) = face_on_table(face, 127.0, edge);
+                let chain = trace_outer(&mask, w, h);
+                let dir = blob_colour_direction(&mask, &rgb, w, h).unwrap();
+                let pts = subpixel_boundary_unmixed(&chain, &mask, &rgb, w, h, dir);
+                let right: Vec<_> = pts
+                    .iter()
+                    .filter(|p| p.x > 5.0 && p.y.fract() == 0.0 && (3.0..=6.0).contains(&p.y))
+                    .collect();
+                assert_eq!(right.len(), 4, "gain {gain} edge {edge}: {pts:?}");
+                for p in right {
+                    // 8-bit rounding of the mixed pixel bounds the error.
+                    assert!((p.x - edge).abs() < 0.02, "gain {gain} edge {edge}: {p:?}");
+                }
+            }
+        }
     }
 
     #[test]

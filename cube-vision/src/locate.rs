@@ -4,7 +4,9 @@
 #![allow(non_snake_case)]
 
 use crate::camera::Camera;
-use crate::contour::{convex_hull, simplify_closed, subpixel_boundary, trace_outer};
+use crate::contour::{
+    blob_colour_direction, convex_hull, simplify_closed, subpixel_boundary_unmixed, trace_outer,
+};
 use crate::error::LocateError;
 use crate::fit::{SilhouetteFit, cube_corners_W, identify_top_face, wrap_quarter_turn};
 use crate::segment::{
@@ -247,17 +249,18 @@ fn contour_method(
     let blob = find_blob(image, config)?;
     let chain = trace_outer(&blob.mask, blob.w, blob.h);
     let (ox, oy) = (f64::from(blob.x0), f64::from(blob.y0));
-    let boundary: Vec<Point2<f64>> = subpixel_boundary(
-        &chain,
-        &blob.mask,
-        &blob.score,
-        blob.w,
-        blob.h,
-        blob.level_f,
-    )
-    .into_iter()
-    .map(|p| Point2::new(p.x + ox, p.y + oy))
-    .collect();
+    let rgb: Vec<[u8; 3]> = (0..blob.h)
+        .flat_map(|y| {
+            (0..blob.w).map(move |x| image.get_pixel(blob.x0 + x as u32, blob.y0 + y as u32).0)
+        })
+        .collect();
+    let face = blob_colour_direction(&blob.mask, &rgb, blob.w, blob.h)
+        .ok_or_else(|| LocateError::NoBlob("the cube blob is black".into()))?;
+    let boundary: Vec<Point2<f64>> =
+        subpixel_boundary_unmixed(&chain, &blob.mask, &rgb, blob.w, blob.h, face)
+            .into_iter()
+            .map(|p| Point2::new(p.x + ox, p.y + oy))
+            .collect();
     let hull = convex_hull(&boundary);
     let tol = (0.04 * (blob.area_px as f64).sqrt()).max(1.5);
     let polygon = simplify_closed(&hull, 4, 6, tol);

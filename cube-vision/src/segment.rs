@@ -214,8 +214,6 @@ pub(crate) struct Blob {
     pub score: Vec<u8>,
     /// The level the mask was cut at: pixels with `score >= level` are in.
     pub level: u8,
-    /// The exact half-way level between blob and background medians (for sub-pixel edges).
-    pub level_f: f64,
     /// Pixel count.
     pub area_px: usize,
     /// Inclusive bounding box in image pixels.
@@ -338,7 +336,6 @@ pub(crate) fn refine(
         mask,
         score,
         level,
-        level_f: level_f.max(f64::from(level) - 0.5),
         area_px: best.area,
         bbox,
         touches_border,

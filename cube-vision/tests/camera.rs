@@ -1,38 +1,122 @@
-//! Camera model: construction from file fields and CameraInfo, projection round trips, errors.
+//! Camera model: construction from file fields (`serde` feature) and CameraInfo, projection
+//! round trips, errors.
 
 #![allow(non_snake_case)]
 
 use cube_vision::camera::{CameraError, isometry_from_row_major, look_at};
-use cube_vision::{Camera, CameraFile, CameraInfo, Distortion, Intrinsics};
+use cube_vision::{Camera, CameraInfo, Distortion, Intrinsics};
 use nalgebra::{Isometry3, Point2, Point3, Vector2, Vector3};
 use proptest::prelude::*;
 
-fn file() -> CameraFile {
-    CameraFile {
-        width: 1280,
-        height: 800,
-        K: vec![406.0, 0.0, 641.0, 0.0, 405.0, 398.0, 0.0, 0.0, 1.0],
-        D: vec![-0.05, 0.01, 0.001, -0.0005, 0.0],
-        // Camera 0.6 m above the origin looking straight down: x_C = x_W, y_C = -y_W, z_C = -z_W.
-        X_WC: vec![
-            1.0, 0.0, 0.0, 0.0, 0.0, -1.0, 0.0, 0.0, 0.0, 0.0, -1.0, 0.6, 0.0, 0.0, 0.0, 1.0,
-        ],
+/// `X_WC` of the test camera, row-major: 0.6 m above the origin looking straight down
+/// (x_C = x_W, y_C = -y_W, z_C = -z_W).
+const X_WC_ROW_MAJOR: [f64; 16] = [
+    1.0, 0.0, 0.0, 0.0, 0.0, -1.0, 0.0, 0.0, 0.0, 0.0, -1.0, 0.6, 0.0, 0.0, 0.0, 1.0,
+];
+
+/// The test camera: 1280x800, fx = 406, fy = 405, principal point (641, 398), mild distortion.
+fn camera() -> Camera {
+    Camera::new(
+        1280,
+        800,
+        Intrinsics {
+            fx: 406.0,
+            fy: 405.0,
+            cx: 641.0,
+            cy: 398.0,
+            skew: 0.0,
+        },
+        Distortion {
+            k1: -0.05,
+            k2: 0.01,
+            p1: 0.001,
+            p2: -0.0005,
+            k3: 0.0,
+        },
+        isometry_from_row_major(&X_WC_ROW_MAJOR).unwrap(),
+    )
+    .unwrap()
+}
+
+/// The JSON camera-file layout, behind the `serde` feature.
+#[cfg(feature = "serde")]
+mod file_fields {
+    use super::*;
+    use cube_vision::CameraFile;
+
+    /// The test camera in the camera-file layout.
+    fn file() -> CameraFile {
+        CameraFile {
+            width: 1280,
+            height: 800,
+            K: vec![406.0, 0.0, 641.0, 0.0, 405.0, 398.0, 0.0, 0.0, 1.0],
+            D: vec![-0.05, 0.01, 0.001, -0.0005, 0.0],
+            X_WC: X_WC_ROW_MAJOR.to_vec(),
+        }
+    }
+
+    #[test]
+    fn file_fields_round_trip() {
+        let cam = Camera::from_file_fields(&file()).unwrap();
+        assert_eq!(cam, camera());
+        assert_eq!(cam.to_file_fields(), file());
+        assert_eq!(
+            Camera::from_file_fields(&cam.to_file_fields()).unwrap(),
+            cam
+        );
+    }
+
+    #[test]
+    fn file_field_errors_name_the_problem() {
+        let mut f = file();
+        f.D = vec![0.0; 4];
+        assert_eq!(
+            Camera::from_file_fields(&f),
+            Err(CameraError::WrongLength {
+                name: "D",
+                got: 4,
+                expected: "5"
+            })
+        );
+        let mut f = file();
+        f.K[8] = 2.0;
+        assert!(matches!(
+            Camera::from_file_fields(&f),
+            Err(CameraError::InvalidParameter { name: "K", .. })
+        ));
+        let mut f = file();
+        f.K[0] = -1.0;
+        assert!(matches!(
+            Camera::from_file_fields(&f),
+            Err(CameraError::InvalidParameter { name: "fx", .. })
+        ));
+        let mut f = file();
+        f.X_WC[0] = 1.1;
+        assert!(matches!(
+            Camera::from_file_fields(&f),
+            Err(CameraError::NotRigid(_))
+        ));
+        let mut f = file();
+        f.X_WC[15] = 0.0;
+        assert!(matches!(
+            Camera::from_file_fields(&f),
+            Err(CameraError::NotRigid(_))
+        ));
+        let mut f = file();
+        f.D[0] = f64::NAN;
+        assert!(matches!(
+            Camera::from_file_fields(&f),
+            Err(CameraError::InvalidParameter { name: "k1", .. })
+        ));
+        let mut f = file();
+        f.width = 0;
+        assert!(Camera::from_file_fields(&f).is_err());
     }
 }
 
 #[test]
-fn file_fields_round_trip() {
-    let cam = Camera::from_file_fields(&file()).unwrap();
-    assert_eq!(cam.to_file_fields(), file());
-    assert_eq!(
-        Camera::from_file_fields(&cam.to_file_fields()).unwrap(),
-        cam
-    );
-}
-
-#[test]
-fn from_file_fields_projects_the_origin_to_the_principal_point() {
-    let cam = Camera::from_file_fields(&file()).unwrap();
+fn projects_the_origin_to_the_principal_point() {
+    let cam = camera();
     assert_eq!((cam.width(), cam.height()), (1280, 800));
     let px = cam.project(&Point3::origin()).unwrap();
     assert!((px - Point2::new(641.0, 398.0)).norm() < 1e-9);
@@ -50,55 +134,8 @@ fn from_file_fields_projects_the_origin_to_the_principal_point() {
 }
 
 #[test]
-fn file_field_errors_name_the_problem() {
-    let mut f = file();
-    f.D = vec![0.0; 4];
-    assert_eq!(
-        Camera::from_file_fields(&f),
-        Err(CameraError::WrongLength {
-            name: "D",
-            got: 4,
-            expected: "5"
-        })
-    );
-    let mut f = file();
-    f.K[8] = 2.0;
-    assert!(matches!(
-        Camera::from_file_fields(&f),
-        Err(CameraError::InvalidParameter { name: "K", .. })
-    ));
-    let mut f = file();
-    f.K[0] = -1.0;
-    assert!(matches!(
-        Camera::from_file_fields(&f),
-        Err(CameraError::InvalidParameter { name: "fx", .. })
-    ));
-    let mut f = file();
-    f.X_WC[0] = 1.1;
-    assert!(matches!(
-        Camera::from_file_fields(&f),
-        Err(CameraError::NotRigid(_))
-    ));
-    let mut f = file();
-    f.X_WC[15] = 0.0;
-    assert!(matches!(
-        Camera::from_file_fields(&f),
-        Err(CameraError::NotRigid(_))
-    ));
-    let mut f = file();
-    f.D[0] = f64::NAN;
-    assert!(matches!(
-        Camera::from_file_fields(&f),
-        Err(CameraError::InvalidParameter { name: "k1", .. })
-    ));
-    let mut f = file();
-    f.width = 0;
-    assert!(Camera::from_file_fields(&f).is_err());
-}
-
-#[test]
 fn camera_info_with_binning_and_models() {
-    let X_WC = isometry_from_row_major(&file().X_WC).unwrap();
+    let X_WC = isometry_from_row_major(&X_WC_ROW_MAJOR).unwrap();
     let info = CameraInfo {
         width: 1280,
         height: 800,
@@ -109,7 +146,7 @@ fn camera_info_with_binning_and_models() {
         binning_y: 0,
     };
     let full = Camera::from_camera_info(&info, X_WC).unwrap();
-    assert_eq!(full, Camera::from_file_fields(&file()).unwrap());
+    assert_eq!(full, camera());
     let binned = Camera::from_camera_info(
         &CameraInfo {
             binning_x: 2,
@@ -170,7 +207,7 @@ fn camera_info_with_binning_and_models() {
 
 #[test]
 fn query_errors() {
-    let cam = Camera::from_file_fields(&file()).unwrap();
+    let cam = camera();
     assert!(matches!(
         cam.project(&Point3::new(0.0, 0.0, 1.0)),
         Err(CameraError::BehindCamera { .. })
@@ -232,7 +269,7 @@ proptest! {
 
     #[test]
     fn project_then_intersect_round_trips(x in -0.3f64..0.3, y in -0.2f64..0.2, z in 0.0f64..0.1) {
-        let cam = Camera::from_file_fields(&file()).unwrap();
+        let cam = camera();
         let p = Point3::new(x, y, z);
         let px = cam.project(&p).unwrap();
         let q = cam.intersect_plane_z(px, z).unwrap();

@@ -365,6 +365,29 @@ fn debug_output_and_overlay() {
     );
 }
 
+/// The case the yaw property shrank to (scene 336 turned by 0.372 rad): a 25 px cube under a
+/// directional light 46 degrees up, with one unlit face seen almost edge-on and unlit faces
+/// darker than the table. Sub-pixel edges cut at one saturation level sat a quarter pixel inside
+/// the unlit faces' silhouette edges and 0.13 to 0.18 px outside the lit ones, and the two
+/// estimates were off by +0.55 and -0.50 degrees (1.06 degrees apart from the true turn). With
+/// coverage-based edges they are off by +0.45 and -0.38 degrees.
+#[test]
+fn yaw_of_a_turned_cube_with_a_dark_face_seen_edge_on() {
+    let dyaw = 0.372_068_850_038_121_96;
+    let mut scene = render::random_scene(&ViewSpec::default(), 336);
+    let yaw0 = scene.solids[0].yaw;
+    let e0 = locate(&render::render(&scene), &scene.camera, &red()).unwrap();
+    scene.solids[0].yaw = yaw0 + dyaw;
+    let e1 = locate(&render::render(&scene), &scene.camera, &red()).unwrap();
+    let err0 = wrap_quarter_turn(e0.yaw - yaw0).to_degrees();
+    let err1 = wrap_quarter_turn(e1.yaw - yaw0 - dyaw).to_degrees();
+    assert!(
+        err0.abs() < 0.5 && err1.abs() < 0.5,
+        "{err0} {err1} degrees"
+    );
+    assert!(wrap_quarter_turn(e1.yaw - e0.yaw - dyaw).abs() < 1.0f64.to_radians());
+}
+
 fn pose_translated(X: &Isometry3<f64>, t: Vector3<f64>) -> Isometry3<f64> {
     Translation3::from(t) * X
 }
