@@ -14,29 +14,13 @@ pub fn simulate_grasps(text: &str) -> Result<Vec<grasp_sim::SimGrasp>, String> {
     crate::cli::simulate::parse_grasps(text)
 }
 
-/// One grasp of a `pick --grasps` file.
-#[derive(Debug, Clone, PartialEq)]
-pub struct PickGrasp {
-    /// Pose of the grasp frame G in the object frame O (m).
-    pub X_OG: Isometry3<f64>,
-    /// Contact distance (m), when the file gives it.
-    pub width: Option<f64>,
-}
-
 /// The grasps of `pick --grasps`: the planner's JSON or a bare list of
-/// `{"X_OG": 4x4 or 16 numbers, "width": m}`, in file order.
+/// `{"X_OG": 4x4 or 16 numbers, "width": m, "score": s}`, in file order.
 ///
 /// # Errors
 /// A message naming the malformed grasp and field.
-pub fn pick_grasps(text: &str) -> Result<Vec<PickGrasp>, String> {
-    crate::pick::grasps::parse_grasps_json(text).map(|g| {
-        g.into_iter()
-            .map(|s| PickGrasp {
-                X_OG: s.X_OG,
-                width: s.width,
-            })
-            .collect()
-    })
+pub fn pick_grasps(text: &str) -> Result<Vec<baxter_pick::PickGrasp>, String> {
+    crate::pick::grasps::parse_grasps_json(text)
 }
 
 /// The contact pairs of `score --grasps` (`{"grasps": [{"contacts": [[x, y, z], [x, y, z]]}]}`,
@@ -66,4 +50,24 @@ pub fn camera(text: &str) -> Result<Camera, String> {
 /// A message naming the malformed field and what was expected.
 pub fn object_pose(text: &str) -> Result<Isometry3<f64>, String> {
     crate::pick::pose::parse_pose_json(text)
+}
+
+/// An object's name from its mesh file: the file stem (`pawn.obj` is `pawn`), else `object`.
+/// `pick` reports the object by it and `baxter-sim-node` publishes its `/tf` frame under it.
+pub fn object_name(mesh_path: &std::path::Path) -> String {
+    mesh_path
+        .file_stem()
+        .map_or("object".to_string(), |s| s.to_string_lossy().into_owned())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn objects_are_named_by_their_file_stem() {
+        assert_eq!(object_name(std::path::Path::new("/tmp/pawn.obj")), "pawn");
+        assert_eq!(object_name(std::path::Path::new("a/b.tar.stl")), "b.tar");
+        assert_eq!(object_name(std::path::Path::new("")), "object");
+    }
 }

@@ -247,7 +247,7 @@ fn chosen_grasp_waypoints_and_events_are_reported() {
     assert_eq!(&names[names.len() - 7..], PICK_WAYPOINTS);
     for w in j["waypoints"].as_array().unwrap() {
         assert_eq!(w["joints"].as_array().unwrap().len(), 7);
-        assert_eq!(w["X_BG"].as_array().unwrap().len(), 4);
+        assert_eq!(w["X_BE"].as_array().unwrap().len(), 4);
     }
     // The place waypoint is 12 cm over in y from the grasp waypoint.
     let wp = |n: &str| {
@@ -260,9 +260,9 @@ fn chosen_grasp_waypoints_and_events_are_reported() {
             .unwrap()
             .clone();
         Vector3::new(
-            w["X_BG"][0][3].as_f64().unwrap(),
-            w["X_BG"][1][3].as_f64().unwrap(),
-            w["X_BG"][2][3].as_f64().unwrap(),
+            w["X_BE"][0][3].as_f64().unwrap(),
+            w["X_BE"][1][3].as_f64().unwrap(),
+            w["X_BE"][2][3].as_f64().unwrap(),
         )
     };
     let d = wp("place") - wp("grasp");
@@ -378,6 +378,8 @@ fn a_missed_grasp_is_retried_with_the_next() {
     assert!(j["placement"]["placed_within_tolerance"].as_bool().unwrap());
 }
 
+/// The e-stop hook is a test double (feature `testing`, which `.ci/test` turns on).
+#[cfg(feature = "testing")]
 #[test]
 fn estop_mid_sequence_stops_safely_with_an_error() {
     let (path, pose, _) = cylinder_scene(0.7, "cyl5");

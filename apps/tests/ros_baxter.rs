@@ -77,8 +77,8 @@ fn ros_enable_move_left_arm_and_gripper_with_acks() {
     assert!((&qr - DVector::from_column_slice(&NEUTRAL)).amax() < 1e-9);
     // The endpoint state agrees with FK of the joint states.
     let X_BE = robot.endpoint_pose(Arm::Left).unwrap();
-    let X_BG = robot.model().arm(Arm::Left).fk(q.as_slice()).unwrap();
-    assert!((X_BE.translation.vector - X_BG.translation.vector).norm() < 0.01);
+    let X_BE_fk = robot.model().arm(Arm::Left).fk(q.as_slice()).unwrap();
+    assert!((X_BE.translation.vector - X_BE_fk.translation.vector).norm() < 0.01);
 
     // Gripper: uncalibrated position commands are refused; then calibrate, configure, close, open.
     assert!(matches!(

@@ -158,9 +158,9 @@ fn ros_pick_from_tf_against_the_stand_in_places_within_1_cm() {
             .unwrap();
         assert_eq!(w["joints"].as_array().unwrap().len(), 7);
         Vector3::new(
-            w["X_BG"][0][3].as_f64().unwrap(),
-            w["X_BG"][1][3].as_f64().unwrap(),
-            w["X_BG"][2][3].as_f64().unwrap(),
+            w["X_BE"][0][3].as_f64().unwrap(),
+            w["X_BE"][1][3].as_f64().unwrap(),
+            w["X_BE"][2][3].as_f64().unwrap(),
         )
     };
     // Measured over ROS: the arm really went 15 cm over in y and 32 cm up at the end.

@@ -22,8 +22,8 @@ fn down_at(x: f64, y: f64, z: f64) -> Isometry3<f64> {
     )
 }
 
-/// Plans a checked straight line of the left gripper to `X_BG` and follows it.
-fn line_to(sim: &mut SimBaxter, checker: &CollisionModel, X_BG: Isometry3<f64>) -> Res<()> {
+/// Plans a checked straight line of the left gripper to `X_BE` and follows it.
+fn line_to(sim: &mut SimBaxter, checker: &CollisionModel, X_BE: Isometry3<f64>) -> Res<()> {
     let chain = sim.model().arm(Arm::Left).clone();
     let q0: Vec<f64> = sim
         .joint_state(Arm::Left)?
@@ -31,7 +31,7 @@ fn line_to(sim: &mut SimBaxter, checker: &CollisionModel, X_BG: Isometry3<f64>) 
         .iter()
         .copied()
         .collect();
-    let path = compute_cartesian_path(&chain, &q0, &[X_BG], &CartesianOptions::default())?;
+    let path = compute_cartesian_path(&chain, &q0, &[X_BE], &CartesianOptions::default())?;
     if path.fraction < 1.0 {
         return Err(format!(
             "only {:.0} % of the line is feasible",

@@ -13,7 +13,7 @@
 //! - `ros` (feature `ros`): `RosBaxter`, the real robot over ROS1, and a stand-in node that
 //!   serves a [`SimBaxter`] on Baxter's topics.
 //!
-//! Frames follow monogram notation: `X_BG` is the pose of the gripper frame G in Baxter's
+//! Frames follow monogram notation: `X_BE` is the pose of the gripper's endpoint frame E (the `*_gripper` link) in Baxter's
 //! `base` frame B. Units are SI (m, rad, s); gripper positions are Baxter's percent.
 //!
 //! # Example: plan a straight-line approach and execute it on the simulated robot
@@ -29,8 +29,8 @@
 //! let model = BaxterModel::new()?;
 //! let left = model.arm(Arm::Left);
 //! // Neutral pose: the left gripper is at about (0.636, 0.831, 0.195) m in base.
-//! let X_BG = left.fk(&NEUTRAL)?;
-//! assert!((X_BG.translation.x - 0.63588).abs() < 1e-5);
+//! let X_BE = left.fk(&NEUTRAL)?;
+//! assert!((X_BE.translation.x - 0.63588).abs() < 1e-5);
 //!
 //! // Gripper pointing down 10 cm above a point on the table, then straight down.
 //! let down = UnitQuaternion::from_axis_angle(&Vector3::y_axis(), PI);

@@ -199,6 +199,25 @@ pub trait Robot {
     /// The arm's hand camera image, where the backend has one.
     fn camera_image(&mut self, arm: Arm) -> Result<Image, RobotError>;
 
+    /// The pose of frame `source` in frame `target`, `X_TS`, from the robot's transform tree
+    /// (ROS1's `/tf` on the robot), waiting at most `timeout_s` for a fresh one.
+    ///
+    /// # Errors
+    /// [`RobotError::Unsupported`] on a backend without a transform tree (the default, and the
+    /// simulation: its objects are where the caller put them);
+    /// [`RobotError::Timeout`] when the frames do not arrive in time.
+    fn lookup_transform(
+        &mut self,
+        target: &str,
+        source: &str,
+        timeout_s: f64,
+    ) -> Result<Isometry3<f64>, RobotError> {
+        let _ = timeout_s;
+        Err(RobotError::Unsupported(format!(
+            "a transform tree to look up `{source}` in `{target}`"
+        )))
+    }
+
     /// Opens the gripper fully.
     fn gripper_open(&mut self, arm: Arm) -> Result<(), RobotError> {
         self.gripper_set_position(arm, 100.0)

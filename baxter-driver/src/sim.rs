@@ -8,9 +8,9 @@
 //! straight down onto the table plane (a kinematic drop: orientation kept). A close that
 //! ends fully shut without an object reports `missed`.
 //!
-//! The gripper frame G is the arm's `*_gripper` link, taken as the grasp centre between the
-//! finger pads: the fingers slide along G's y axis, the pads span
-//! `|x| ≤ pad_half_width_m` and `|z| ≤ pad_half_length_m` in G.
+//! The gripper's endpoint frame E is the arm's `*_gripper` link, taken as the centre between
+//! the finger pads: the fingers slide along E's y axis, the pads span
+//! `|x| ≤ pad_half_width_m` and `|z| ≤ pad_half_length_m` in E.
 
 #![allow(non_snake_case)]
 
@@ -121,9 +121,9 @@ pub struct GripperModel {
     pub max_opening_m: f64,
     /// Opening speed of the coupled fingers (m/s).
     pub speed_m_per_s: f64,
-    /// Half width of a finger pad along G's x (m).
+    /// Half width of a finger pad along E's x (m).
     pub pad_half_width_m: f64,
-    /// Half length of a finger pad along G's z (m).
+    /// Half length of a finger pad along E's z (m).
     pub pad_half_length_m: f64,
     /// Force reported while holding (percent of maximum).
     pub holding_force_percent: f64,
@@ -375,7 +375,7 @@ impl SimBaxter {
         self.estop = false;
     }
 
-    /// Pose of the gripper frame G in `base`, `X_BG`.
+    /// Pose of the gripper's endpoint frame E (the `*_gripper` link) in `base`, `X_BE`.
     pub fn gripper_pose(&self, arm: Arm) -> Isometry3<f64> {
         let a = &self.arms[idx(arm)];
         self.model
@@ -449,27 +449,27 @@ impl SimBaxter {
 
     fn carry_held(&mut self) {
         for arm in Arm::BOTH {
-            if let Some((o, X_GO)) = self.grippers[idx(arm)].held {
-                self.objects[o].X_BO = self.gripper_pose(arm) * X_GO;
+            if let Some((o, X_EO)) = self.grippers[idx(arm)].held {
+                self.objects[o].X_BO = self.gripper_pose(arm) * X_EO;
             }
         }
     }
 
-    /// Extent `[y_lo, y_hi]` (m) along G's y of the part of object `o` inside the pad slab.
-    fn jaw_extent(&self, X_BG: &Isometry3<f64>, o: &SimObject) -> Option<(f64, f64)> {
+    /// Extent `[y_lo, y_hi]` (m) along E's y of the part of object `o` inside the pad slab.
+    fn jaw_extent(&self, X_BE: &Isometry3<f64>, o: &SimObject) -> Option<(f64, f64)> {
         let gm = &self.config.gripper;
-        let X_GO = X_BG.inverse() * o.X_BO;
+        let X_EO = X_BE.inverse() * o.X_BO;
         match &o.shape {
             ObjectShape::Points { points_O, radius } => {
                 let mut lo = f64::INFINITY;
                 let mut hi = f64::NEG_INFINITY;
                 for p in points_O {
-                    let p_G = X_GO * p;
-                    if p_G.x.abs() <= gm.pad_half_width_m + radius
-                        && p_G.z.abs() <= gm.pad_half_length_m + radius
+                    let p_E = X_EO * p;
+                    if p_E.x.abs() <= gm.pad_half_width_m + radius
+                        && p_E.z.abs() <= gm.pad_half_length_m + radius
                     {
-                        lo = lo.min(p_G.y - radius);
-                        hi = hi.max(p_G.y + radius);
+                        lo = lo.min(p_E.y - radius);
+                        hi = hi.max(p_E.y + radius);
                     }
                 }
                 (lo <= hi).then_some((lo, hi))
@@ -477,8 +477,8 @@ impl SimBaxter {
             ObjectShape::Box { half_extents } => {
                 // Linear programme max/min y over box ∩ slab, solved by enumerating the
                 // vertices of the (bounded) intersection: every triple of the 10 planes.
-                let R = X_GO.rotation.to_rotation_matrix().into_inner();
-                let c = X_GO.translation.vector;
+                let R = X_EO.rotation.to_rotation_matrix().into_inner();
+                let c = X_EO.translation.vector;
                 let mut planes: Vec<(Vector3<f64>, f64)> = Vec::with_capacity(10);
                 for k in 0..3 {
                     let n = R.column(k).into_owned();
@@ -535,7 +535,7 @@ impl SimBaxter {
             return;
         }
         let s_new = (g.opening - speed * h).max(g.target);
-        let X_BG = self.gripper_pose(arm);
+        let X_BE = self.gripper_pose(arm);
         let held_elsewhere: Vec<usize> = self
             .grippers
             .iter()
@@ -547,7 +547,7 @@ impl SimBaxter {
             if held_elsewhere.contains(&k) {
                 continue;
             }
-            if let Some((lo, hi)) = self.jaw_extent(&X_BG, o) {
+            if let Some((lo, hi)) = self.jaw_extent(&X_BE, o) {
                 let half = 0.5 * g.opening + 1e-9;
                 if lo < -half || hi > half {
                     continue; // not between the fingers
@@ -557,7 +557,7 @@ impl SimBaxter {
                         grip = Some((k, lo, hi));
                     }
                 } else {
-                    // The first finger to touch pushes the object along G's y.
+                    // The first finger to touch pushes the object along E's y.
                     let push = (-0.5 * s_new - lo).max(0.0) + (0.5 * s_new - hi).min(0.0);
                     if push != 0.0 {
                         pushes.push((k, push));
@@ -566,17 +566,17 @@ impl SimBaxter {
             }
         }
         for (k, push) in pushes {
-            let shift = Translation3::from(X_BG.rotation * Vector3::new(0.0, push, 0.0));
+            let shift = Translation3::from(X_BE.rotation * Vector3::new(0.0, push, 0.0));
             self.objects[k].X_BO = shift * self.objects[k].X_BO;
         }
         let gr = &mut self.grippers[i];
         if let Some((k, lo, hi)) = grip {
             // Both fingers touch: centre the object between them.
             let shift =
-                Translation3::from(X_BG.rotation * Vector3::new(0.0, -(lo + hi) * 0.5, 0.0));
+                Translation3::from(X_BE.rotation * Vector3::new(0.0, -(lo + hi) * 0.5, 0.0));
             self.objects[k].X_BO = shift * self.objects[k].X_BO;
             gr.opening = hi - lo;
-            gr.held = Some((k, X_BG.inverse() * self.objects[k].X_BO));
+            gr.held = Some((k, X_BE.inverse() * self.objects[k].X_BO));
             gr.moving = false;
             gr.missed = false;
             return;

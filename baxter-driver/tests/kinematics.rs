@@ -56,9 +56,9 @@ fn hand_camera_and_gripper_offsets() {
     let m = model();
     let c = m.arm(Arm::Left);
     let X_BH = c.link_pose(&NEUTRAL, "left_hand").unwrap();
-    let X_BG = c.fk(&NEUTRAL).unwrap();
-    let X_HG = X_BH.inverse() * X_BG;
-    assert!((X_HG.translation.vector - Vector3::new(0.0, 0.0, 0.025)).norm() < 1e-12);
+    let X_BE = c.fk(&NEUTRAL).unwrap();
+    let X_HE = X_BH.inverse() * X_BE;
+    assert!((X_HE.translation.vector - Vector3::new(0.0, 0.0, 0.025)).norm() < 1e-12);
     let X_HC = X_BH.inverse() * c.link_pose(&NEUTRAL, "left_hand_camera").unwrap();
     assert!((X_HC.translation.vector - Vector3::new(0.03825, 0.012, 0.015355)).norm() < 1e-12);
     // Camera x axis is the hand's -y (yaw of -90°).
@@ -66,7 +66,7 @@ fn hand_camera_and_gripper_offsets() {
     let mut all = Vec::new();
     c.all_frame_poses(&NEUTRAL, &mut all).unwrap();
     let k = c.frame_names().position(|f| f == "left_gripper").unwrap();
-    assert_eq!(all[k], X_BG);
+    assert_eq!(all[k], X_BE);
 }
 
 #[test]
@@ -257,12 +257,12 @@ proptest! {
         let m = model();
         let c = m.arm(Arm::Right);
         let X_BW = c.link_pose(&q, "right_wrist").unwrap();
-        let X_BG = c.fk(&q).unwrap();
-        let X_WG = X_BW.inverse() * X_BG;
+        let X_BE = c.fk(&q).unwrap();
+        let X_WE = X_BW.inverse() * X_BE;
         // wrist → hand (0.11355) → gripper (0.025), pure translation along z.
-        prop_assert!((X_WG.translation.vector - Vector3::new(0.0, 0.0, 0.13855)).norm() < 1e-12);
-        prop_assert!(X_WG.rotation.angle() < 1e-12);
-        let (dp, dr) = pose_distance(&X_BG, &c.frame_pose(&q, c.tip_id()).unwrap());
+        prop_assert!((X_WE.translation.vector - Vector3::new(0.0, 0.0, 0.13855)).norm() < 1e-12);
+        prop_assert!(X_WE.rotation.angle() < 1e-12);
+        let (dp, dr) = pose_distance(&X_BE, &c.frame_pose(&q, c.tip_id()).unwrap());
         prop_assert!(dp == 0.0 && dr < 1e-7, "{} {}", dp, dr);
     }
 }

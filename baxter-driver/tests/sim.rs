@@ -36,8 +36,8 @@ fn sim_with_box() -> (SimBaxter, usize) {
     (sim, i)
 }
 
-/// Moves the left gripper in a straight line to `X_BG`, timed at 100 Hz.
-fn line_to(sim: &mut SimBaxter, X_BG: Isometry3<f64>) {
+/// Moves the left gripper in a straight line to `X_BE`, timed at 100 Hz.
+fn line_to(sim: &mut SimBaxter, X_BE: Isometry3<f64>) {
     let chain = sim.model().arm(Arm::Left).clone();
     let q0: Vec<f64> = sim
         .joint_state(Arm::Left)
@@ -46,14 +46,14 @@ fn line_to(sim: &mut SimBaxter, X_BG: Isometry3<f64>) {
         .iter()
         .copied()
         .collect();
-    let path = compute_cartesian_path(&chain, &q0, &[X_BG], &CartesianOptions::default()).unwrap();
+    let path = compute_cartesian_path(&chain, &q0, &[X_BE], &CartesianOptions::default()).unwrap();
     assert_eq!(path.fraction, 1.0, "{:?}", path.stop);
     let traj = time_parametrize(&chain, &path.joint_path, &TimingOptions::default()).unwrap();
     sim.follow_trajectory(Arm::Left, &traj, 1e-4, 2.0).unwrap();
 }
 
-/// Goes from neutral to `X_BG` in joint space (IK from the current state).
-fn joint_move_to(sim: &mut SimBaxter, X_BG: Isometry3<f64>) {
+/// Goes from neutral to `X_BE` in joint space (IK from the current state).
+fn joint_move_to(sim: &mut SimBaxter, X_BE: Isometry3<f64>) {
     let chain = sim.model().arm(Arm::Left).clone();
     let q0: Vec<f64> = sim
         .joint_state(Arm::Left)
@@ -64,7 +64,7 @@ fn joint_move_to(sim: &mut SimBaxter, X_BG: Isometry3<f64>) {
         .collect();
     let sol = chain
         .ik(
-            &IkGoal::Pose(X_BG),
+            &IkGoal::Pose(X_BE),
             &q0,
             &IkOptions {
                 max_solutions: 4,
@@ -140,9 +140,9 @@ fn closing_five_cm_off_the_box_misses() {
 fn off_centre_box_is_pushed_to_the_centre_between_the_fingers() {
     let (mut sim, i) = sim_with_box();
     assert!(pick(&mut sim, Vector3::new(0.0, 0.02, 0.0)));
-    let X_BG = sim.gripper_pose(Arm::Left);
-    let p_GO = X_BG.inverse() * Point3::from(sim.objects()[i].X_BO.translation.vector);
-    assert!(p_GO.y.abs() < 1e-9 && p_GO.x.abs() < 1e-3, "{p_GO}");
+    let X_BE = sim.gripper_pose(Arm::Left);
+    let p_EO = X_BE.inverse() * Point3::from(sim.objects()[i].X_BO.translation.vector);
+    assert!(p_EO.y.abs() < 1e-9 && p_EO.x.abs() < 1e-3, "{p_EO}");
 }
 
 #[test]
@@ -421,4 +421,18 @@ fn bad_configs_and_objects_are_refused() {
     assert!(!sim.is_estopped());
     sim.trigger_estop();
     assert!(sim.is_estopped());
+}
+
+#[test]
+fn the_simulation_has_no_transform_tree_and_says_so() {
+    let mut sim = SimBaxter::new(SimConfig::default()).unwrap();
+    let e = sim.lookup_transform("base", "pawn", 1.0).unwrap_err();
+    assert_eq!(
+        e,
+        RobotError::Unsupported("a transform tree to look up `pawn` in `base`".into())
+    );
+    assert!(
+        e.to_string().starts_with("not available on this robot"),
+        "{e}"
+    );
 }

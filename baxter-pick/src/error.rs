@@ -1,43 +1,26 @@
 //! What a pick can fail with, and why a single grasp was not executed.
 
 use baxter_driver::{RobotError, SimError};
+use grasp_planner::PlanError;
 use thiserror::Error;
-
-use crate::error::AppError;
 
 /// Why a pick failed as a whole.
 #[derive(Debug, Clone, PartialEq, Error)]
 #[non_exhaustive]
 pub enum PickError {
-    /// `--backend ros` in a build without the ROS backend.
-    #[cfg_attr(feature = "ros", allow(dead_code))]
-    #[error(
-        "this build has no ROS backend; rebuild with --features ros (or use --backend sim, the default)"
-    )]
-    NoRosBackend,
-    /// An option that needs the ROS backend was given with the simulated one.
-    #[error("{flag} needs --backend ros; with --backend sim give --object-pose or --cube-image")]
-    NeedsRos {
-        /// The flag, e.g. `--tf-frame`.
-        flag: &'static str,
+    /// A numeric field of the pick's set-up out of range, named by its path in
+    /// [`crate::PickSetup`] (e.g. `sequence.lift_m`).
+    #[error("{field} must be {expected}, got {value}")]
+    InvalidField {
+        /// The field's path, e.g. `exec.max_attempts`.
+        field: &'static str,
+        /// What it must be, e.g. `a finite distance >= 0 m`.
+        expected: &'static str,
+        /// The value given.
+        value: f64,
     },
-    /// The object pose input is malformed.
-    #[error("object pose {source_name}: {reason}")]
-    BadPose {
-        /// File (or other source) the pose came from.
-        source_name: String,
-        /// What is wrong and what was expected.
-        reason: String,
-    },
-    /// The grasps input is malformed.
-    #[error("grasps {source_name}: {reason}")]
-    BadGrasps {
-        /// File the grasps came from.
-        source_name: String,
-        /// What is wrong and what was expected.
-        reason: String,
-    },
-    /// A parameter out of range.
+    /// An input the pick cannot use (a collision model that cannot be built, an image of the
+    /// wrong size, an overhead pose out of reach): the message says which and why.
     #[error("invalid parameter: {0}")]
     BadParameter(String),
     /// cube-vision found no usable cube in the image.
@@ -48,8 +31,7 @@ pub enum PickError {
         /// cube-vision's explanation.
         reason: String,
     },
-    /// The object's frame did not arrive on `/tf` (ROS backend).
-    #[cfg_attr(not(feature = "ros"), allow(dead_code))]
+    /// The object's frame did not arrive from the robot's transform tree (`/tf` over ROS).
     #[error("object frame `{frame}` not available on /tf: {reason}")]
     TfFrame {
         /// The frame (`--tf-frame`).
@@ -57,6 +39,15 @@ pub enum PickError {
         /// What was awaited and which frames did arrive.
         reason: String,
     },
+    /// The pose source reads the robot (its camera or its transform tree) and was given none.
+    #[error("{source_kind} needs a robot to read, and none was given")]
+    NeedsRobot {
+        /// The source, e.g. `the hand camera`.
+        source_kind: &'static str,
+    },
+    /// The grasp planner refused its configuration.
+    #[error("grasp planning: {0}")]
+    Plan(#[from] PlanError),
     /// Planning found no grasp on the object.
     #[error("no grasp planned on {object}: {reason}")]
     NoGrasps {
@@ -100,26 +91,6 @@ pub enum PickError {
     /// The simulation could not be set up.
     #[error("simulation set-up: {0}")]
     Sim(#[from] SimError),
-}
-
-impl PickError {
-    /// The CLI error class (exit code).
-    pub fn into_app(self) -> AppError {
-        let msg = self.to_string();
-        match self {
-            PickError::NoRosBackend
-            | PickError::NeedsRos { .. }
-            | PickError::BadPose { .. }
-            | PickError::BadGrasps { .. }
-            | PickError::BadParameter(_) => AppError::BadInput(msg),
-            PickError::CubeNotFound { .. }
-            | PickError::TfFrame { .. }
-            | PickError::NoGrasps { .. }
-            | PickError::NoExecutableGrasp { .. }
-            | PickError::AttemptsExhausted { .. } => AppError::NoFeasible(msg),
-            PickError::Robot { .. } | PickError::Sim(_) => AppError::Failure(msg),
-        }
-    }
 }
 
 /// Why one grasp was not executed, or why its execution was abandoned.
@@ -274,23 +245,15 @@ mod tests {
     use super::*;
 
     #[test]
-    fn ros_backend_error_is_bad_input_and_says_how_to_fix() {
-        let e = PickError::NoRosBackend.into_app();
-        assert_eq!(e.exit_code(), 2);
-        assert!(e.to_string().contains("rebuild with --features ros"));
-    }
-
-    #[test]
-    fn a_missing_tf_frame_is_no_feasible_input_and_names_the_frame() {
+    fn a_missing_tf_frame_names_the_frame() {
         let e = PickError::TfFrame {
             frame: "pawn".into(),
             reason: "waited 5.0 s".into(),
         };
-        assert!(
-            e.to_string()
-                .starts_with("object frame `pawn` not available on /tf")
+        assert_eq!(
+            e.to_string(),
+            "object frame `pawn` not available on /tf: waited 5.0 s"
         );
-        assert_eq!(e.into_app().exit_code(), 3);
     }
 
     #[test]

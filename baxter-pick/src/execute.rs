@@ -9,10 +9,10 @@
 use baxter_driver::{Arm, GripperState, Robot, RobotError};
 use nalgebra::{DVector, Isometry3, Point3};
 
-use super::error::{PickError, Rejection, summarize};
-use super::grasps::GraspSpec;
-use super::motion::{MotionPlanner, Segment};
-use super::sequence::SequenceParams;
+use crate::error::{PickError, Rejection, summarize};
+use crate::grasps::PickGrasp;
+use crate::motion::{MotionPlanner, Segment};
+use crate::sequence::SequenceParams;
 
 /// How the gripper is checked after closing.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -63,25 +63,30 @@ impl ExecParams {
     /// Checks the limits.
     ///
     /// # Errors
-    /// [`PickError::BadParameter`] naming the bad value.
+    /// [`PickError::InvalidField`] naming the bad value by its path in
+    /// [`crate::PickSetup`].
     pub fn validate(&self) -> Result<(), PickError> {
         if self.max_attempts == 0 {
-            return Err(PickError::BadParameter(
-                "--max-attempts must be >= 1, got 0".into(),
-            ));
+            return Err(PickError::InvalidField {
+                field: "exec.max_attempts",
+                expected: ">= 1",
+                value: 0.0,
+            });
         }
         let v = &self.verify;
         for (name, x) in [
-            ("--width-tolerance", v.width_tolerance_m),
-            ("gripper max opening", v.max_opening_m),
-            ("gripper timeout", v.gripper_timeout_s),
-            ("settle tolerance", self.settle_tolerance_rad),
-            ("settle timeout", self.settle_timeout_s),
+            ("exec.verify.width_tolerance_m", v.width_tolerance_m),
+            ("exec.verify.max_opening_m", v.max_opening_m),
+            ("exec.verify.gripper_timeout_s", v.gripper_timeout_s),
+            ("exec.settle_tolerance_rad", self.settle_tolerance_rad),
+            ("exec.settle_timeout_s", self.settle_timeout_s),
         ] {
             if !(x.is_finite() && x > 0.0) {
-                return Err(PickError::BadParameter(format!(
-                    "{name} must be finite and > 0, got {x}"
-                )));
+                return Err(PickError::InvalidField {
+                    field: name,
+                    expected: "finite and > 0",
+                    value: x,
+                });
             }
         }
         Ok(())
@@ -100,7 +105,7 @@ pub struct WaypointRecord {
     /// Measured joints s0 … w2 (rad).
     pub joints: Vec<f64>,
     /// Gripper pose from FK of the measured joints.
-    pub X_BG: Isometry3<f64>,
+    pub X_BE: Isometry3<f64>,
     /// Robot clock (s).
     pub t_s: f64,
 }
@@ -131,7 +136,7 @@ pub struct ExecutionLog {
     pub rejected: Vec<(usize, Rejection)>,
     /// Grasps executed.
     pub attempts: usize,
-    /// The grasp that completed: index, whether its frame was turned, its `X_BG`.
+    /// The grasp that completed: index, whether its frame was turned, its `X_BE`.
     pub chosen: Option<(usize, bool, Isometry3<f64>)>,
     /// Gripper positions along every executed trajectory (m, base), for pictures.
     pub path_B: Vec<Point3<f64>>,
@@ -175,14 +180,14 @@ impl Exec<'_, '_> {
 
     fn record(&mut self, name: &'static str) -> Result<(), PickError> {
         let q = self.q_now(name)?;
-        let X_BG = self.planner.chain.fk_unchecked(q.as_slice());
+        let X_BE = self.planner.chain.fk_unchecked(q.as_slice());
         let t_s = self.robot.time_s();
         self.log.waypoints.push(WaypointRecord {
             name,
             attempt: self.attempt,
             grasp: self.grasp,
             joints: q.iter().copied().collect(),
-            X_BG,
+            X_BE,
             t_s,
         });
         Ok(())
@@ -265,7 +270,7 @@ pub fn execute_pick(
     planner: &MotionPlanner<'_>,
     q_overhead: &DVector<f64>,
     X_BO: &Isometry3<f64>,
-    grasps: &[GraspSpec],
+    grasps: &[PickGrasp],
     sequence: &SequenceParams,
     params: &ExecParams,
 ) -> (Result<usize, PickError>, ExecutionLog) {
@@ -285,7 +290,7 @@ fn pick_loop(
     ex: &mut Exec<'_, '_>,
     q_overhead: &DVector<f64>,
     X_BO: &Isometry3<f64>,
-    grasps: &[GraspSpec],
+    grasps: &[PickGrasp],
     sequence: &SequenceParams,
 ) -> Result<usize, PickError> {
     ex.params.validate()?;
@@ -307,8 +312,8 @@ fn pick_loop(
         let mut planned = None;
         let mut first_rejection = None;
         for X_OG in std::iter::once(&g.X_OG).chain(&g.other_rolls) {
-            let X_BG = sequence.gripper_pose(X_BO, X_OG);
-            match ex.planner.plan_grasp(q_overhead, X_BO, &X_BG, sequence) {
+            let X_BE = sequence.endpoint_pose(X_BO, X_OG);
+            match ex.planner.plan_grasp(q_overhead, X_BO, &X_BE, sequence) {
                 Ok(m) => {
                     planned = Some(m);
                     break;
@@ -382,7 +387,7 @@ fn pick_loop(
         ex.run(&motion.segments[4])?; // place
         ex.gripper("open")?;
         ex.run(&motion.segments[5])?; // retreat
-        ex.log.chosen = Some((i, motion.flipped, motion.X_BG));
+        ex.log.chosen = Some((i, motion.flipped, motion.X_BE));
         return Ok(i);
     }
     let summary = summarize(&ex.log.rejected);

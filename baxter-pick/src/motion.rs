@@ -12,8 +12,8 @@ use baxter_driver::trajectory::{JointTrajectory, TimingOptions, time_parametrize
 use baxter_driver::{Arm, Chain, IkError, NEUTRAL};
 use nalgebra::{DVector, Isometry3, Translation3, UnitQuaternion, Vector3};
 
-use super::error::{PickError, Rejection};
-use super::sequence::{SequenceParams, WAYPOINTS};
+use crate::error::{PickError, Rejection};
+use crate::sequence::{SequenceParams, WAYPOINTS};
 use grasp_planner::sub_seed;
 
 /// Solver and timing parameters of the motion planning.
@@ -66,8 +66,8 @@ pub struct Segment {
     pub cartesian: bool,
     /// The trajectory, collision-checked.
     pub trajectory: JointTrajectory,
-    /// The gripper pose at its end, `X_BG`.
-    pub X_BG_end: Isometry3<f64>,
+    /// The gripper pose at its end, `X_BE`.
+    pub X_BE_end: Isometry3<f64>,
 }
 
 impl Segment {
@@ -85,7 +85,7 @@ impl Segment {
 #[derive(Debug, Clone, PartialEq)]
 pub struct GraspMotion {
     /// The executed grasp pose in base.
-    pub X_BG: Isometry3<f64>,
+    pub X_BE: Isometry3<f64>,
     /// Whether G was turned half a turn about its approach axis (the fingers swapped, which a
     /// symmetric parallel gripper allows) because the planner's frame was not executable.
     pub flipped: bool,
@@ -127,17 +127,17 @@ pub fn default_overhead(arm: Arm) -> Vector3<f64> {
 }
 
 impl<'a> MotionPlanner<'a> {
-    /// IK for `X_BG` from `seed`.
+    /// IK for `X_BE` from `seed`.
     ///
     /// # Errors
     /// [`Rejection::Unreachable`] (or `Planning` for refused input) named `waypoint`.
     pub fn ik(
         &self,
-        X_BG: &Isometry3<f64>,
+        X_BE: &Isometry3<f64>,
         seed: &[f64],
         waypoint: &'static str,
     ) -> Result<DVector<f64>, Rejection> {
-        match self.chain.ik(&IkGoal::Pose(*X_BG), seed, &self.options.ik) {
+        match self.chain.ik(&IkGoal::Pose(*X_BE), seed, &self.options.ik) {
             Ok(s) => Ok(s.q),
             Err(IkError::Unreachable { best_residual }) => Err(Rejection::Unreachable {
                 waypoint,
@@ -150,17 +150,17 @@ impl<'a> MotionPlanner<'a> {
         }
     }
 
-    /// The overhead configuration for a gripper position `p_BG` (pointing down), IK from the
+    /// The overhead configuration for a gripper position `p_BE` (pointing down), IK from the
     /// neutral pose.
     ///
     /// # Errors
     /// [`PickError::BadParameter`] when it is not reachable.
-    pub fn overhead(&self, p_BG: Vector3<f64>) -> Result<DVector<f64>, PickError> {
-        self.ik(&pointing_down(p_BG), &NEUTRAL, "overhead")
+    pub fn overhead(&self, p_BE: Vector3<f64>) -> Result<DVector<f64>, PickError> {
+        self.ik(&pointing_down(p_BE), &NEUTRAL, "overhead")
             .map_err(|r| {
                 PickError::BadParameter(format!(
                     "overhead pose at [{:.3}, {:.3}, {:.3}] m: {r}",
-                    p_BG.x, p_BG.y, p_BG.z
+                    p_BE.x, p_BE.y, p_BE.z
                 ))
             })
     }
@@ -200,24 +200,24 @@ impl<'a> MotionPlanner<'a> {
             name,
             cartesian: false,
             trajectory,
-            X_BG_end: self.chain.fk_unchecked(q_to.as_slice()),
+            X_BE_end: self.chain.fk_unchecked(q_to.as_slice()),
         })
     }
 
-    /// A collision-checked straight line of the gripper from `q_from` to `X_BG`.
+    /// A collision-checked straight line of the gripper from `q_from` to `X_BE`.
     ///
     /// # Errors
     /// [`Rejection::PathIncomplete`], `Collision` or `Planning`.
     pub fn line(
         &self,
         q_from: &DVector<f64>,
-        X_BG: &Isometry3<f64>,
+        X_BE: &Isometry3<f64>,
         name: &'static str,
     ) -> Result<(Segment, Vec<DVector<f64>>), Rejection> {
         let path = compute_cartesian_path(
             self.chain,
             q_from.as_slice(),
-            &[*X_BG],
+            &[*X_BE],
             &self.options.cartesian,
         )
         .map_err(|e| Rejection::Planning {
@@ -245,13 +245,13 @@ impl<'a> MotionPlanner<'a> {
                 name,
                 cartesian: true,
                 trajectory,
-                X_BG_end: *X_BG,
+                X_BE_end: *X_BE,
             },
             path.joint_path,
         ))
     }
 
-    /// Plans the whole sequence for the grasp `X_BG` on an object at `X_BO`, starting at the
+    /// Plans the whole sequence for the grasp `X_BE` on an object at `X_BO`, starting at the
     /// overhead configuration `q_overhead`. When the planner's frame fails, the frame turned half
     /// a turn about its approach (fingers swapped) is tried; the first frame's reason is kept.
     ///
@@ -261,25 +261,25 @@ impl<'a> MotionPlanner<'a> {
         &self,
         q_overhead: &DVector<f64>,
         X_BO: &Isometry3<f64>,
-        X_BG: &Isometry3<f64>,
+        X_BE: &Isometry3<f64>,
         sequence: &SequenceParams,
     ) -> Result<GraspMotion, Rejection> {
-        match self.plan_frame(q_overhead, X_BO, X_BG, sequence, false) {
+        match self.plan_frame(q_overhead, X_BO, X_BE, sequence, false) {
             Ok(m) => Ok(m),
             Err(first) => {
-                let turned = X_BG * UnitQuaternion::from_axis_angle(&Vector3::z_axis(), PI);
+                let turned = X_BE * UnitQuaternion::from_axis_angle(&Vector3::z_axis(), PI);
                 self.plan_frame(q_overhead, X_BO, &turned, sequence, true)
                     .map_err(|_| first)
             }
         }
     }
 
-    /// Configurations reaching `X_BG`: the IK solution from `seed` first, then solutions from
+    /// Configurations reaching `X_BE`: the IK solution from `seed` first, then solutions from
     /// deterministic pseudo-random seeds (the arm is redundant: other elbow positions can
     /// clear the table where the first cannot), distinct by at least 0.2 rad.
     fn ik_alternatives(
         &self,
-        X_BG: &Isometry3<f64>,
+        X_BE: &Isometry3<f64>,
         seed: &DVector<f64>,
         waypoint: &'static str,
     ) -> (Vec<DVector<f64>>, Option<Rejection>) {
@@ -299,7 +299,7 @@ impl<'a> MotionPlanner<'a> {
                     })
                     .collect()
             };
-            match self.ik(X_BG, &s, waypoint) {
+            match self.ik(X_BE, &s, waypoint) {
                 Ok(q) => {
                     if out.iter().all(|p| (p - &q).amax() > 0.2) {
                         out.push(q);
@@ -317,15 +317,15 @@ impl<'a> MotionPlanner<'a> {
         &self,
         q_overhead: &DVector<f64>,
         X_BO: &Isometry3<f64>,
-        X_BG: &Isometry3<f64>,
+        X_BE: &Isometry3<f64>,
         sequence: &SequenceParams,
         flipped: bool,
     ) -> Result<GraspMotion, Rejection> {
-        let poses = sequence.poses(X_BO, X_BG);
+        let poses = sequence.poses(X_BO, X_BE);
         let (starts, ik_err) = self.ik_alternatives(&poses[0], q_overhead, WAYPOINTS[0]);
         let mut first: Option<Rejection> = None;
         for q_pre in starts {
-            match self.plan_from(q_overhead, q_pre, &poses, flipped, X_BG) {
+            match self.plan_from(q_overhead, q_pre, &poses, flipped, X_BE) {
                 Ok(m) => return Ok(m),
                 Err(r) => {
                     first.get_or_insert(r);
@@ -344,7 +344,7 @@ impl<'a> MotionPlanner<'a> {
         q_pre: DVector<f64>,
         poses: &[Isometry3<f64>; 6],
         flipped: bool,
-        X_BG: &Isometry3<f64>,
+        X_BE: &Isometry3<f64>,
     ) -> Result<GraspMotion, Rejection> {
         let mut segments = vec![self.joint_move(q_overhead, &q_pre, WAYPOINTS[0])?];
         let mut q = q_pre;
@@ -358,7 +358,7 @@ impl<'a> MotionPlanner<'a> {
                     name: "back_off",
                     cartesian: true,
                     trajectory,
-                    X_BG_end: poses[0],
+                    X_BE_end: poses[0],
                 });
             }
             q = seg.q_end();
@@ -369,7 +369,7 @@ impl<'a> MotionPlanner<'a> {
             detail: "no approach segment".into(),
         })?;
         Ok(GraspMotion {
-            X_BG: *X_BG,
+            X_BE: *X_BE,
             flipped,
             segments,
             back_off,
@@ -403,16 +403,16 @@ mod tests {
         };
         let q0 = planner.overhead(default_overhead(Arm::Left)).unwrap();
         let X_BO = Isometry3::translation(0.7, 0.3, -0.2);
-        let X_BG = pointing_down(Vector3::new(0.7, 0.3, -0.15));
+        let X_BE = pointing_down(Vector3::new(0.7, 0.3, -0.15));
         let m = planner
-            .plan_grasp(&q0, &X_BO, &X_BG, &SequenceParams::default())
+            .plan_grasp(&q0, &X_BO, &X_BE, &SequenceParams::default())
             .unwrap();
         let names: Vec<&str> = m.segments.iter().map(|s| s.name).collect();
         assert_eq!(names, WAYPOINTS);
         for s in &m.segments {
             let X = model.arm(Arm::Left).fk_unchecked(s.q_end().as_slice());
             assert!(
-                (X.translation.vector - s.X_BG_end.translation.vector).norm() < 1e-4,
+                (X.translation.vector - s.X_BE_end.translation.vector).norm() < 1e-4,
                 "{}",
                 s.name
             );
@@ -456,9 +456,9 @@ mod tests {
         };
         let q0 = planner.overhead(default_overhead(Arm::Left)).unwrap();
         let X_BO = Isometry3::translation(0.7, 0.3, -0.3);
-        let X_BG = pointing_down(Vector3::new(0.7, 0.3, -0.25));
+        let X_BE = pointing_down(Vector3::new(0.7, 0.3, -0.25));
         let r = planner
-            .plan_grasp(&q0, &X_BO, &X_BG, &SequenceParams::default())
+            .plan_grasp(&q0, &X_BO, &X_BE, &SequenceParams::default())
             .unwrap_err();
         assert!(
             matches!(

@@ -1,15 +1,19 @@
-//! One pick on any robot: the collision scene, the planner and the executor put together.
+//! One pick on any robot: the collision scene, the grasp choice and the executor put together.
 
-use baxter_driver::collision::CollisionModel;
-use baxter_driver::{Arm, BaxterModel, Robot};
+use std::time::Instant;
+
+use baxter_driver::{Arm, Robot};
+use grasp_planner::PlanConfig;
+use mesh_sampling::MeshSurface;
 use nalgebra::{Isometry3, Vector3};
 
-use super::backend::table_obstacle;
-use super::error::PickError;
-use super::execute::{ExecParams, ExecutionLog, execute_pick};
-use super::grasps::GraspSpec;
-use super::motion::{MotionOptions, MotionPlanner, default_overhead};
-use super::sequence::SequenceParams;
+use crate::error::PickError;
+use crate::execute::{ExecParams, ExecutionLog, execute_pick};
+use crate::grasps::PickGrasp;
+use crate::motion::{MotionOptions, default_overhead};
+use crate::reach::{PickPlan, plan_grasps};
+use crate::scene::ArmScene;
+use crate::sequence::SequenceParams;
 
 /// Everything a pick needs besides the robot, the object pose and the grasps.
 #[derive(Debug, Clone, PartialEq)]
@@ -53,58 +57,6 @@ pub struct PickRun {
     pub target_X_BO: Isometry3<f64>,
 }
 
-/// What the executor plans in, read from the robot once: its model, the self-collision model
-/// with the table, and the other arm's configuration. The reach check in
-/// [`super::grasps::plan_for_pick`] plans in the same scene, so it accepts exactly what the
-/// executor can execute.
-pub struct ArmScene {
-    model: BaxterModel,
-    collision: CollisionModel,
-    q_other: Vec<f64>,
-}
-
-impl ArmScene {
-    /// Reads `robot` for `setup`'s arm and table.
-    ///
-    /// # Errors
-    /// [`PickError::BadParameter`] when the collision model cannot be built,
-    /// [`PickError::Robot`] when the other arm cannot be read (nothing was moving).
-    pub fn read(robot: &mut dyn Robot, setup: &PickSetup) -> Result<Self, PickError> {
-        let model = robot.model().clone();
-        let collision = CollisionModel::new(&model)
-            .map_err(|e| PickError::BadParameter(format!("collision model: {e}")))?
-            .with_obstacle(table_obstacle(setup.table_z));
-        let q_other: Vec<f64> = robot
-            .joint_state(setup.arm.other())
-            .map_err(|e| PickError::Robot {
-                stage: "read the other arm".into(),
-                attempt: 0,
-                source: e,
-                stop: "nothing was moving".into(),
-            })?
-            .positions
-            .iter()
-            .copied()
-            .collect();
-        Ok(Self {
-            model,
-            collision,
-            q_other,
-        })
-    }
-
-    /// The motion planner of `setup`'s arm in this scene.
-    pub fn planner(&self, setup: &PickSetup) -> MotionPlanner<'_> {
-        MotionPlanner {
-            arm: setup.arm,
-            chain: self.model.arm(setup.arm),
-            collision: &self.collision,
-            q_other: self.q_other.clone(),
-            options: setup.motion.clone(),
-        }
-    }
-}
-
 /// Picks the object at `X_BO` on `robot` with the first executable of `grasps`.
 ///
 /// # Errors
@@ -114,15 +66,16 @@ pub fn pick_on(
     robot: &mut dyn Robot,
     setup: &PickSetup,
     X_BO: &Isometry3<f64>,
-    grasps: &[GraspSpec],
+    grasps: &[PickGrasp],
 ) -> Result<PickRun, PickError> {
     setup.sequence.validate()?;
     setup.exec.validate()?;
     if !setup.table_z.is_finite() {
-        return Err(PickError::BadParameter(format!(
-            "table height must be finite, got {}",
-            setup.table_z
-        )));
+        return Err(PickError::InvalidField {
+            field: "table_z",
+            expected: "finite (m, base)",
+            value: setup.table_z,
+        });
     }
     let scene = ArmScene::read(robot, setup)?;
     let planner = scene.planner(setup);
@@ -143,16 +96,125 @@ pub fn pick_on(
     })
 }
 
+/// Where a pick's grasps come from.
+#[derive(Debug, Clone)]
+pub enum GraspSource {
+    /// These grasps, in this order, as they are (for example read from a planner's file).
+    Given(Vec<PickGrasp>),
+    /// Planned on the object for this pick ([`plan_grasps`]).
+    Plan {
+        /// The planner's configuration.
+        config: Box<PlanConfig>,
+        /// Whether the arm's whole sequence is part of feasibility ([`crate::ReachCheck`]);
+        /// without it the grasps are the planner's collision-free ones.
+        reach_check: bool,
+    },
+}
+
+/// What [`pick`] did.
+#[derive(Debug, Clone)]
+pub struct PickOutcome {
+    /// The planning run, for [`GraspSource::Plan`].
+    pub plan: Option<PickPlan>,
+    /// The grasps tried in order (planned or given).
+    pub grasps: Vec<PickGrasp>,
+    /// The execution; `None` when planning found no grasp, so nothing was tried.
+    pub run: Option<PickRun>,
+    /// Wall time spent choosing grasps (s).
+    pub plan_time_s: f64,
+    /// Wall time spent executing, robot time included (s).
+    pub execute_time_s: f64,
+}
+
+/// Picks the object at `X_BO` (mesh `mesh` in frame O) on `robot`: chooses grasps from
+/// `grasps` (planning them with the arm's reach check on this robot, or taking them as given)
+/// and executes the first executable one with verification and retries ([`pick_on`]).
+///
+/// This is the whole pipeline after the object is located; `baxter-grasp pick` and `demo`
+/// both run it.
+///
+/// # Errors
+/// What [`plan_grasps`] and [`pick_on`] return for a pick that cannot run at all; the pick's
+/// own outcome is in [`PickRun::result`].
+///
+/// # Example
+/// ```
+/// use baxter_driver::{Robot, SimBaxter, SimConfig, SimObject};
+/// use baxter_pick::{GraspSource, PickGrasp, PickSetup, pick};
+/// use mesh_sampling::{MeshSurface, RepairOptions, shapes};
+/// use nalgebra::{Isometry3, Translation3, UnitQuaternion, Vector3};
+///
+/// // A 4 cm box on the table in front of the left arm; O at its bottom centre.
+/// let table_z = -0.2;
+/// let X_BO = Isometry3::translation(0.7, 0.3, table_z);
+/// let mut sim = SimBaxter::new(SimConfig { table_top_z: table_z, ..SimConfig::default() })?;
+/// let size = Vector3::repeat(0.04);
+/// sim.add_object(SimObject::cuboid("box", size, X_BO * Isometry3::translation(0.0, 0.0, 0.02)))?;
+/// sim.enable()?;
+/// let mesh = MeshSurface::from_raw(
+///     shapes::cuboid(size)?.transformed(&Isometry3::translation(0.0, 0.0, 0.02)),
+///     &RepairOptions::default(),
+/// )?;
+/// // A top grasp across the box's y faces: G's z (the approach) points down.
+/// let X_OG = Isometry3::from_parts(
+///     Translation3::new(0.0, 0.0, 0.02),
+///     UnitQuaternion::from_axis_angle(&Vector3::y_axis(), std::f64::consts::PI),
+/// );
+/// let grasp = PickGrasp { X_OG, width: Some(0.04), score: None, other_rolls: vec![] };
+/// let setup = PickSetup::new(baxter_driver::Arm::Left, table_z);
+/// let outcome = pick(&mut sim, &mesh, &X_BO, &setup, &GraspSource::Given(vec![grasp]))?;
+/// let run = outcome.run.expect("a grasp was given");
+/// assert_eq!(run.result?, 0);
+/// // The course's place target: 15 cm over in y.
+/// let p_BO = sim.objects()[0].X_BO.translation.vector;
+/// assert!((p_BO.y - 0.45).abs() < 0.01);
+/// # Ok::<(), Box<dyn std::error::Error>>(())
+/// ```
+pub fn pick(
+    robot: &mut dyn Robot,
+    mesh: &MeshSurface,
+    X_BO: &Isometry3<f64>,
+    setup: &PickSetup,
+    grasps: &GraspSource,
+) -> Result<PickOutcome, PickError> {
+    let t = Instant::now();
+    let (plan, grasps) = match grasps {
+        GraspSource::Given(g) => (None, g.clone()),
+        GraspSource::Plan {
+            config,
+            reach_check,
+        } => {
+            let p = plan_grasps(mesh, config, setup, X_BO, Some(&mut *robot), *reach_check)?;
+            let g = p.grasps.clone();
+            (Some(p), g)
+        }
+    };
+    let plan_time_s = t.elapsed().as_secs_f64();
+    let t = Instant::now();
+    let run = if grasps.is_empty() {
+        None
+    } else {
+        Some(pick_on(robot, setup, X_BO, &grasps)?)
+    };
+    Ok(PickOutcome {
+        plan,
+        grasps,
+        run,
+        plan_time_s,
+        execute_time_s: t.elapsed().as_secs_f64(),
+    })
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::pick::backend::FaultySim;
-    use crate::pick::error::Rejection;
+    use crate::error::Rejection;
+    use crate::testing::FaultySim;
     use baxter_driver::{SimBaxter, SimConfig, SimObject};
     use nalgebra::{Translation3, UnitQuaternion};
 
     /// A 4 cm box on the table at (0.7, 0.3) and a top grasp across its y faces.
-    fn scene() -> (FaultySim, usize, Isometry3<f64>, GraspSpec) {
+    fn scene() -> (FaultySim, usize, Isometry3<f64>, PickGrasp) {
         let table_z = -0.2;
         let mut sim = SimBaxter::new(SimConfig {
             table_top_z: table_z,
@@ -173,7 +235,7 @@ mod tests {
             Translation3::new(0.0, 0.0, 0.02),
             UnitQuaternion::from_axis_angle(&Vector3::y_axis(), std::f64::consts::PI),
         );
-        let g = GraspSpec {
+        let g = PickGrasp {
             X_OG,
             width: Some(0.04),
             score: None,
@@ -222,7 +284,7 @@ mod tests {
             g.X_OG.rotation
                 * UnitQuaternion::from_axis_angle(&Vector3::y_axis(), std::f64::consts::PI),
         );
-        let alone = GraspSpec {
+        let alone = PickGrasp {
             X_OG: from_below,
             ..g.clone()
         };
@@ -233,7 +295,7 @@ mod tests {
             "a grasp from below the table must not plan"
         );
         let (mut robot, id2, X_BO, _) = scene();
-        let with_rolls = GraspSpec {
+        let with_rolls = PickGrasp {
             other_rolls: vec![g.X_OG],
             ..alone
         };
@@ -248,7 +310,7 @@ mod tests {
     fn a_miss_retries_the_next_grasp() {
         let (mut robot, id, X_BO, g) = scene();
         // 6 cm beside the box: closes on nothing.
-        let miss = GraspSpec {
+        let miss = PickGrasp {
             X_OG: Isometry3::translation(0.0, 0.06, 0.0) * g.X_OG,
             ..g.clone()
         };

@@ -1,12 +1,14 @@
-//! The pick scene shared by `baxter-grasp pick` and `baxter-sim-node`: an object mesh as a
-//! simulated rigid object, where its table is, and the table as an obstacle for the arm.
-//!
-//! Depends only on library crates, so the stand-in node includes this file as it is.
+//! The pick's scene: an object mesh as a simulated rigid object, where its table is, the table
+//! as an obstacle for the arm, and the arm's collision scene read from a robot.
 
-use baxter_driver::SimObject;
-use baxter_driver::collision::AabbObstacle;
+use baxter_driver::collision::{AabbObstacle, CollisionModel};
+use baxter_driver::{BaxterModel, Robot, SimObject};
 use mesh_sampling::{MeshSurface, sample_surface};
 use nalgebra::{Isometry3, Point3};
+
+use crate::error::PickError;
+use crate::motion::MotionPlanner;
+use crate::pick::PickSetup;
 
 /// The table as a collision obstacle: its top at `top_z` (m, base), spanning x 0.35..1.3 m and
 /// y -1..1 m in front of Baxter.
@@ -46,12 +48,56 @@ pub fn lowest_z_B(mesh: &MeshSurface, X_BO: &Isometry3<f64>) -> f64 {
         .fold(f64::INFINITY, f64::min)
 }
 
-/// An object's name from its mesh file: the file stem (`pawn.obj` is `pawn`), else `object`.
-/// `pick` reports the object by it and the stand-in publishes its `/tf` frame under it.
-pub fn object_name(mesh_path: &std::path::Path) -> String {
-    mesh_path
-        .file_stem()
-        .map_or("object".to_string(), |s| s.to_string_lossy().into_owned())
+/// What the executor plans in, read from the robot once: its model, the self-collision model
+/// with the table, and the other arm's configuration. The reach check in
+/// [`crate::plan_grasps`] plans in the same scene, so it accepts exactly what the
+/// executor can execute.
+pub struct ArmScene {
+    model: BaxterModel,
+    collision: CollisionModel,
+    q_other: Vec<f64>,
+}
+
+impl ArmScene {
+    /// Reads `robot` for `setup`'s arm and table.
+    ///
+    /// # Errors
+    /// [`PickError::BadParameter`] when the collision model cannot be built,
+    /// [`PickError::Robot`] when the other arm cannot be read (nothing was moving).
+    pub fn read(robot: &mut dyn Robot, setup: &PickSetup) -> Result<Self, PickError> {
+        let model = robot.model().clone();
+        let collision = CollisionModel::new(&model)
+            .map_err(|e| PickError::BadParameter(format!("collision model: {e}")))?
+            .with_obstacle(table_obstacle(setup.table_z));
+        let q_other: Vec<f64> = robot
+            .joint_state(setup.arm.other())
+            .map_err(|e| PickError::Robot {
+                stage: "read the other arm".into(),
+                attempt: 0,
+                source: e,
+                stop: "nothing was moving".into(),
+            })?
+            .positions
+            .iter()
+            .copied()
+            .collect();
+        Ok(Self {
+            model,
+            collision,
+            q_other,
+        })
+    }
+
+    /// The motion planner of `setup`'s arm in this scene.
+    pub fn planner(&self, setup: &PickSetup) -> MotionPlanner<'_> {
+        MotionPlanner {
+            arm: setup.arm,
+            chain: self.model.arm(setup.arm),
+            collision: &self.collision,
+            q_other: self.q_other.clone(),
+            options: setup.motion.clone(),
+        }
+    }
 }
 
 #[cfg(test)]
@@ -75,8 +121,6 @@ mod tests {
         assert_eq!(points_O.len(), 500 + mesh.vertices().len());
         assert!(*radius > 0.0 && *radius < 0.005, "{radius}");
         assert!((o.lowest_z_B() + 0.2 + radius).abs() < 1e-9);
-        assert_eq!(object_name(std::path::Path::new("/tmp/pawn.obj")), "pawn");
-        assert_eq!(object_name(std::path::Path::new("")), "object");
         let table = table_obstacle(-0.2);
         assert!((table.max_B.z + 0.2).abs() < 1e-12, "{table:?}");
     }

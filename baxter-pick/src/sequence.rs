@@ -8,7 +8,7 @@
 
 use nalgebra::{Isometry3, Translation3, Vector3};
 
-use super::error::PickError;
+use crate::error::PickError;
 
 /// Where the object should end up.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -32,9 +32,9 @@ pub struct SequenceParams {
     pub retreat_m: f64,
     /// The target (default: 15 cm over in base y).
     pub place: PlaceTarget,
-    /// How far the robot's gripper frame sits behind the planner's grasp frame along the
+    /// How far the robot's endpoint frame E (the pads' centre) sits behind the planner's grasp frame along the
     /// approach (m, default 0.015). The planner puts the fingertips at the contacts
-    /// (gripper-collision's `contact_depth` = 0); Baxter's gripper frame is the centre of the
+    /// (gripper-collision's `contact_depth` = 0); Baxter's endpoint is the centre of the
     /// finger pads, half a pad length (the simulated pads are 3 cm long) behind the tips, so
     /// the pads close on the part of the object the planner checked the fingers against.
     pub tool_offset_m: f64,
@@ -60,19 +60,22 @@ impl SequenceParams {
     /// Checks every distance is finite and >= 0 and the target is finite.
     ///
     /// # Errors
-    /// [`PickError::BadParameter`] naming the distance.
+    /// [`PickError::InvalidField`] naming the distance, [`PickError::BadParameter`] for a
+    /// place target that is not finite.
     pub fn validate(&self) -> Result<(), PickError> {
         for (name, v) in [
-            ("approach", self.approach_m),
-            ("lift", self.lift_m),
-            ("lower", self.lower_m),
-            ("retreat", self.retreat_m),
-            ("tool-offset", self.tool_offset_m),
+            ("sequence.approach_m", self.approach_m),
+            ("sequence.lift_m", self.lift_m),
+            ("sequence.lower_m", self.lower_m),
+            ("sequence.retreat_m", self.retreat_m),
+            ("sequence.tool_offset_m", self.tool_offset_m),
         ] {
             if !(v.is_finite() && v >= 0.0) {
-                return Err(PickError::BadParameter(format!(
-                    "--{name} must be a finite distance >= 0 m, got {v}"
-                )));
+                return Err(PickError::InvalidField {
+                    field: name,
+                    expected: "a finite distance >= 0 m",
+                    value: v,
+                });
             }
         }
         let finite = match &self.place {
@@ -98,24 +101,25 @@ impl SequenceParams {
         }
     }
 
-    /// The gripper frame's pose in base for a planned grasp `X_OG` on an object at `X_BO`:
-    /// `X_BO * X_OG`, moved back along the approach by [`Self::tool_offset_m`].
-    pub fn gripper_pose(&self, X_BO: &Isometry3<f64>, X_OG: &Isometry3<f64>) -> Isometry3<f64> {
+    /// The endpoint frame E's pose in base for a planned grasp `X_OG` on an object at `X_BO`:
+    /// `X_BE = X_BO * X_OG * X_GE` with `X_GE` a translation of [`Self::tool_offset_m`] back
+    /// along G's approach (z).
+    pub fn endpoint_pose(&self, X_BO: &Isometry3<f64>, X_OG: &Isometry3<f64>) -> Isometry3<f64> {
         X_BO * X_OG * Translation3::new(0.0, 0.0, -self.tool_offset_m)
     }
 
-    /// The waypoint poses `X_BG` of [`WAYPOINTS`] for a grasp at `X_BG` on an object at `X_BO`.
-    pub fn poses(&self, X_BO: &Isometry3<f64>, X_BG: &Isometry3<f64>) -> [Isometry3<f64>; 6] {
+    /// The waypoint poses `X_BE` of [`WAYPOINTS`] for a grasp at `X_BE` on an object at `X_BO`.
+    pub fn poses(&self, X_BO: &Isometry3<f64>, X_BE: &Isometry3<f64>) -> [Isometry3<f64>; 6] {
         let up = |d: f64| Translation3::new(0.0, 0.0, d);
-        let pre = X_BG * Translation3::new(0.0, 0.0, -self.approach_m);
-        let X_BG_place = self.target_X_BO(X_BO) * X_BO.inverse() * X_BG;
+        let pre = X_BE * Translation3::new(0.0, 0.0, -self.approach_m);
+        let X_BE_place = self.target_X_BO(X_BO) * X_BO.inverse() * X_BE;
         [
             pre,
-            *X_BG,
-            up(self.lift_m) * X_BG,
-            up(self.lower_m) * X_BG_place,
-            X_BG_place,
-            up(self.retreat_m) * X_BG_place,
+            *X_BE,
+            up(self.lift_m) * X_BE,
+            up(self.lower_m) * X_BE_place,
+            X_BE_place,
+            up(self.retreat_m) * X_BE_place,
         ]
     }
 }
@@ -132,8 +136,8 @@ mod tests {
         let X_BO = Isometry3::translation(0.7, 0.3, -0.2);
         // A grasp approaching along base -z (gripper pointing down).
         let down = UnitQuaternion::from_axis_angle(&Vector3::y_axis(), std::f64::consts::PI);
-        let X_BG = Isometry3::from_parts(Translation3::new(0.7, 0.3, -0.15), down);
-        let p = s.poses(&X_BO, &X_BG).map(|X| X.translation.vector);
+        let X_BE = Isometry3::from_parts(Translation3::new(0.7, 0.3, -0.15), down);
+        let p = s.poses(&X_BO, &X_BE).map(|X| X.translation.vector);
         let expect = [
             Vector3::new(0.7, 0.3, 0.05),  // 20 cm behind along the approach = above
             Vector3::new(0.7, 0.3, -0.15), // grasp
@@ -146,9 +150,9 @@ mod tests {
             assert!((a - b).norm() < 1e-12, "{a} vs {b}");
         }
         let t = s.target_X_BO(&X_BO);
-        // The gripper frame sits 1.5 cm behind the contacts: above them for a top grasp.
+        // The endpoint E sits 1.5 cm behind the contacts: above them for a top grasp.
         let X_OG = Isometry3::from_parts(Translation3::new(0.0, 0.0, 0.05), down);
-        let g = s.gripper_pose(&X_BO, &X_OG).translation.vector;
+        let g = s.endpoint_pose(&X_BO, &X_OG).translation.vector;
         assert!((g - Vector3::new(0.7, 0.3, -0.135)).norm() < 1e-12, "{g}");
         assert!((t.translation.vector - Vector3::new(0.7, 0.45, -0.2)).norm() < 1e-12);
     }
@@ -164,8 +168,8 @@ mod tests {
             ..SequenceParams::default()
         };
         let X_BO = Isometry3::translation(0.7, 0.3, -0.2);
-        let X_BG = X_BO * Isometry3::translation(0.0, 0.01, 0.05);
-        let place = s.poses(&X_BO, &X_BG)[4];
+        let X_BE = X_BO * Isometry3::translation(0.0, 0.01, 0.05);
+        let place = s.poses(&X_BO, &X_BE)[4];
         // The grasp relative to the object is unchanged at the target.
         let X_OG_after = target.inverse() * place;
         assert!((X_OG_after.translation.vector - Vector3::new(0.0, 0.01, 0.05)).norm() < 1e-12);
@@ -173,6 +177,9 @@ mod tests {
             lift_m: -0.1,
             ..SequenceParams::default()
         };
-        assert!(bad.validate().unwrap_err().to_string().contains("--lift"));
+        assert_eq!(
+            bad.validate().unwrap_err().to_string(),
+            "sequence.lift_m must be a finite distance >= 0 m, got -0.1"
+        );
     }
 }

@@ -25,14 +25,10 @@ use baxter_driver::{SimBaxter, SimConfig};
 use clap::Parser;
 use mesh_sampling::{LoadOptions, MeshSurface, RepairOptions};
 
-// The pick's own pose parsing and scene code, so the stand-in's objects are exactly the ones
-// `baxter-grasp pick` simulates.
-#[allow(dead_code)]
-#[path = "../pick/pose.rs"]
-mod pose;
-#[allow(dead_code)]
-#[path = "../pick/scene.rs"]
-mod scene;
+// The pick's own pose parsing (baxter-grasp's) and scene (baxter-pick's), so the stand-in's
+// objects are exactly the ones `baxter-grasp pick` simulates.
+use baxter_grasp::inputs::{object_name, object_pose};
+use baxter_pick::{lowest_z_B, sim_object};
 
 /// Command line of `baxter-sim-node`.
 #[derive(Debug, Parser)]
@@ -116,13 +112,13 @@ fn read_objects(cli: &Cli) -> Result<Vec<SceneObject>, String> {
     for (k, (mesh_path, pose_path)) in cli.object_mesh.iter().zip(&cli.object_pose).enumerate() {
         let text = std::fs::read_to_string(pose_path)
             .map_err(|e| format!("cannot read --object-pose {}: {e}", pose_path.display()))?;
-        let X_BO = pose::parse_pose_json(&text)
-            .map_err(|e| format!("object pose {}: {e}", pose_path.display()))?;
+        let X_BO =
+            object_pose(&text).map_err(|e| format!("object pose {}: {e}", pose_path.display()))?;
         let name = cli
             .object_name
             .get(k)
             .cloned()
-            .unwrap_or_else(|| scene::object_name(mesh_path));
+            .unwrap_or_else(|| object_name(mesh_path));
         if out.iter().any(|o| o.name == name) {
             return Err(format!(
                 "two objects are named `{name}`; expected distinct /tf frames (give --object-name)"
@@ -141,7 +137,7 @@ fn read_objects(cli: &Cli) -> Result<Vec<SceneObject>, String> {
 fn build_sim(cli: &Cli, objects: &[SceneObject]) -> Result<SimBaxter, String> {
     let lowest = objects
         .iter()
-        .map(|o| scene::lowest_z_B(&o.mesh, &o.X_BO))
+        .map(|o| lowest_z_B(&o.mesh, &o.X_BO))
         .fold(f64::INFINITY, f64::min);
     let table_z = cli
         .table_z
@@ -166,7 +162,7 @@ fn build_sim(cli: &Cli, objects: &[SceneObject]) -> Result<SimBaxter, String> {
             }
             baxter_driver::SimObject::cuboid(&o.name, bb.max.coords - bb.min.coords, o.X_BO)
         } else {
-            scene::sim_object(&o.name, &o.mesh, o.X_BO, 4000, cli.seed)
+            sim_object(&o.name, &o.mesh, o.X_BO, 4000, cli.seed)
         };
         sim.add_object(object).map_err(|e| e.to_string())?;
     }

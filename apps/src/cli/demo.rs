@@ -9,25 +9,24 @@ use std::path::{Path, PathBuf};
 use std::time::Instant;
 
 use baxter_driver::{Arm, ObjectShape, Robot, SimBaxter, SimConfig, SimObject};
+use baxter_pick::{
+    CubeInImage, ExecutionLog, GraspSource, KnownPose, LocatedObject, ObjectPoseSource, PickError,
+    PickSetup, PoseOrigin, pick, pointing_down, sim_object,
+};
 use cube_vision::render::{self, Light, Noise, Scene, Solid, Table};
 use cube_vision::{ColorTarget, LocateConfig};
+use grasp_planner::{PlanConfig, Sampler, gripper_for, robust_force_closure};
 use mesh_sampling::{MeshSurface, RepairOptions, shapes};
 use nalgebra::{Isometry3, Point3, Vector3};
 use serde::Serialize;
 
 use super::json::rows4;
-use super::pick::locate_cube;
 use super::plan::stop_message;
 use super::svg::plan_picture;
 use crate::error::AppError;
-use crate::pick::backend::{FaultySim, sim_object};
-use crate::pick::error::PickError;
-use crate::pick::grasps::{GraspSpec, from_plan};
-use crate::pick::motion::pointing_down;
+use crate::pick::app_error;
 use crate::pick::report::{ExecutionJson, PlacementJson};
-use crate::pick::run::{PickSetup, pick_on};
 use crate::pick::svg::PathPicture;
-use grasp_planner::{NoProgress, PlanConfig, Sampler, gripper_for, plan, robust_force_closure};
 
 /// Arguments of `demo`.
 #[derive(Debug, clap::Args)]
@@ -168,13 +167,12 @@ fn write(path: &Path, bytes: &[u8], files: &mut Vec<String>) -> Result<(), AppEr
 }
 
 fn robot_err(stage: &str, e: baxter_driver::RobotError) -> AppError {
-    PickError::Robot {
+    app_error(PickError::Robot {
         stage: stage.into(),
         attempt: 0,
         source: e,
         stop: "demo set-up".into(),
-    }
-    .into_app()
+    })
 }
 
 /// Runs `demo`.
@@ -206,10 +204,10 @@ pub fn run(args: Args) -> Result<(), AppError> {
         table_top_z: TABLE_Z,
         ..SimConfig::default()
     })
-    .map_err(|e| PickError::Sim(e).into_app())?;
+    .map_err(|e| app_error(PickError::Sim(e)))?;
     let pawn_id = sim
         .add_object(sim_object("pawn", &pawn, X_BO_pawn, 4000, args.seed))
-        .map_err(|e| PickError::Sim(e).into_app())?;
+        .map_err(|e| app_error(PickError::Sim(e)))?;
     let cube_id = sim
         .add_object(SimObject {
             name: "cube".into(),
@@ -219,7 +217,7 @@ pub fn run(args: Args) -> Result<(), AppError> {
             },
             color: [200, 30, 35],
         })
-        .map_err(|e| PickError::Sim(e).into_app())?;
+        .map_err(|e| app_error(PickError::Sim(e)))?;
     // The pawn and its pose as files, so that `plan`, `pick` and the others can be tried on
     // the demo's own object (the README's examples do).
     write(
@@ -232,7 +230,7 @@ pub fn run(args: Args) -> Result<(), AppError> {
         format!("{}\n", serde_json::json!({ "X_BO": rows4(&X_BO_pawn) })).as_bytes(),
         &mut files,
     )?;
-    let mut robot = FaultySim::new(sim);
+    let mut robot = sim;
     robot.enable().map_err(|e| robot_err("enable", e))?;
     stages.push(StageJson {
         stage: "scene",
@@ -327,7 +325,7 @@ pub fn run(args: Args) -> Result<(), AppError> {
         ),
     });
 
-    // Locate the cube.
+    // Locate the cube; the pawn's pose is known.
     let t = Instant::now();
     let config = LocateConfig {
         cube_size: CUBE,
@@ -335,14 +333,21 @@ pub fn run(args: Args) -> Result<(), AppError> {
         color: ColorTarget::Red,
         ..LocateConfig::default()
     };
-    let (X_BO_cube, p_cube, yaw) = locate_cube(
-        &image,
-        &scene.camera,
-        &config,
-        &cube,
-        "the rendered hand-camera image",
-    )
-    .map_err(PickError::into_app)?;
+    let cube_located = CubeInImage {
+        image,
+        camera: scene.camera.clone(),
+        config,
+        image_name: "the rendered hand-camera image".into(),
+    }
+    .locate(None, &cube)
+    .map_err(app_error)?;
+    let PoseOrigin::Cube {
+        p_BCube: p_cube,
+        yaw,
+    } = cube_located.origin
+    else {
+        return Err(AppError::Failure("the cube source reported no cube".into()));
+    };
     let loc_err = (p_cube.coords - X_BO_cube_true.translation.vector).norm();
     stages.push(StageJson {
         stage: "locate",
@@ -356,31 +361,16 @@ pub fn run(args: Args) -> Result<(), AppError> {
             loc_err * 1e3
         ),
     });
+    let pawn_located = KnownPose { X_BO: X_BO_pawn }
+        .locate(None, &pawn)
+        .map_err(app_error)?;
 
-    // Plan both.
-    let t = Instant::now();
+    // Plan and pick both with the left arm, through the pick's own entry point.
     let mut pawn_cfg = PlanConfig::course(robust_force_closure());
     pawn_cfg.seed = args.seed;
     pawn_cfg.top = args.top;
-    let pawn_plan =
-        plan(&pawn, &pawn_cfg, &NoProgress).map_err(|e| AppError::Failure(e.to_string()))?;
-    stages.push(StageJson {
-        stage: "plan pawn",
-        ms: ms(t),
-        detail: stop_message(&pawn_plan, &pawn_cfg),
-    });
-    let t = Instant::now();
     let mut cube_cfg = cube_plan_config(args.seed)?;
     cube_cfg.top = args.top;
-    let cube_plan =
-        plan(&cube, &cube_cfg, &NoProgress).map_err(|e| AppError::Failure(e.to_string()))?;
-    stages.push(StageJson {
-        stage: "plan cube",
-        ms: ms(t),
-        detail: stop_message(&cube_plan, &cube_cfg),
-    });
-
-    // Pick and place both with the left arm.
     let mut objects = Vec::new();
     let mut picture = PathPicture {
         title: "demo: the left arm's path (pawn, then cube)".into(),
@@ -401,45 +391,52 @@ pub fn run(args: Args) -> Result<(), AppError> {
     ];
     picture.objects.extend(before);
     let targets = [
-        (
-            "pawn", &pawn, &pawn_plan, &pawn_cfg, X_BO_pawn, X_BO_pawn, pawn_id,
-        ),
+        ("pawn", &pawn, &pawn_cfg, &pawn_located, X_BO_pawn, pawn_id),
         (
             "cube",
             &cube,
-            &cube_plan,
             &cube_cfg,
-            X_BO_cube,
+            &cube_located,
             X_BO_cube_true,
             cube_id,
         ),
     ];
-    for (name, m, result, cfg, X_BO_used, X_BO_true, id) in targets {
-        let t = Instant::now();
-        let grasps = from_plan(result, cfg);
-        let (detail, obj) = pick_object(
-            &mut robot, &setup, name, &grasps, &X_BO_used, &X_BO_true, id,
-        )?;
-        picture.add_log(name, chain, &obj.1);
-        picture.objects.push((
-            format!("{name} after"),
-            m.vertices()
-                .iter()
-                .map(|p| robot.sim.objects()[id].X_BO * p)
-                .collect(),
-            "#43a047",
-        ));
+    let mut plans = Vec::new();
+    for (name, m, cfg, located, X_BO_true, id) in targets {
+        let picked = pick_object(&mut robot, &setup, name, m, cfg, located, &X_BO_true, id)?;
+        stages.push(StageJson {
+            stage: if name == "pawn" {
+                "plan pawn"
+            } else {
+                "plan cube"
+            },
+            ms: picked.plan_ms,
+            detail: picked.plan_detail,
+        });
         stages.push(StageJson {
             stage: if name == "pawn" {
                 "pick pawn"
             } else {
                 "pick cube"
             },
-            ms: ms(t),
-            detail,
+            ms: picked.pick_ms,
+            detail: picked.pick_detail,
         });
-        objects.push(obj.0);
+        picture.add_log(name, chain, &picked.log);
+        picture.objects.push((
+            format!("{name} after"),
+            m.vertices()
+                .iter()
+                .map(|p| robot.objects()[id].X_BO * p)
+                .collect(),
+            "#43a047",
+        ));
+        objects.push(picked.json);
+        plans.push(picked.plan);
     }
+    let [pawn_plan, cube_plan]: [grasp_planner::PlanResult; 2] = plans
+        .try_into()
+        .map_err(|_| AppError::Failure("the demo plans two objects".into()))?;
 
     // Pictures and report.
     let t = Instant::now();
@@ -499,42 +496,85 @@ pub fn run(args: Args) -> Result<(), AppError> {
     }
 }
 
-type Picked = (ObjectJson, crate::pick::execute::ExecutionLog);
+/// One object's plan and pick, for the report.
+struct Picked {
+    plan: grasp_planner::PlanResult,
+    plan_ms: f64,
+    plan_detail: String,
+    pick_ms: f64,
+    pick_detail: String,
+    log: ExecutionLog,
+    json: ObjectJson,
+}
 
+/// Plans and picks one object with [`baxter_pick::pick`] (the reach check on, as `pick`'s
+/// default) and checks where it ended against the truth.
+#[allow(clippy::too_many_arguments)]
 fn pick_object(
-    robot: &mut FaultySim,
+    robot: &mut SimBaxter,
     setup: &PickSetup,
     name: &'static str,
-    grasps: &[GraspSpec],
-    X_BO_used: &Isometry3<f64>,
+    mesh: &MeshSurface,
+    cfg: &PlanConfig,
+    located: &LocatedObject,
     X_BO_true: &Isometry3<f64>,
     id: usize,
-) -> Result<(String, Picked), AppError> {
+) -> Result<Picked, AppError> {
     let t_sim = robot.time_s();
-    let run = pick_on(robot, setup, X_BO_used, grasps).map_err(PickError::into_app)?;
+    let source = GraspSource::Plan {
+        config: Box::new(cfg.clone()),
+        reach_check: true,
+    };
+    let outcome = pick(robot, mesh, &located.X_BO, setup, &source).map_err(app_error)?;
+    let plan = outcome
+        .plan
+        .ok_or_else(|| AppError::Failure("planned grasps carry their plan".into()))?;
+    let mut plan_detail = stop_message(&plan.result, cfg);
+    if let Some(note) = &plan.reach_note {
+        plan_detail = format!("{plan_detail}; {note}");
+    }
+    let grasps = outcome.grasps;
     let target = setup.sequence.target_X_BO(X_BO_true);
-    let fin = robot.sim.objects()[id].X_BO;
+    let fin = robot.objects()[id].X_BO;
     let placement = PlacementJson::of(&fin, &target, 0.01);
-    let detail = match &run.result {
+    let (log, result) = match outcome.run {
+        Some(run) => (run.log, run.result),
+        None => (
+            ExecutionLog::default(),
+            Err(PickError::NoGrasps {
+                object: name.into(),
+                reason: plan_detail.clone(),
+            }),
+        ),
+    };
+    let pick_detail = match &result {
         Ok(i) => format!(
             "grasp #{} of {} executed after {} attempt(s); placed {:.1} mm from the target ({:.1} s simulated)",
             i + 1,
             grasps.len(),
-            run.log.attempts,
+            log.attempts,
             placement.position_error_m * 1e3,
             robot.time_s() - t_sim
         ),
         Err(e) => format!("FAILED: {e}"),
     };
-    let obj = ObjectJson {
+    let json = ObjectJson {
         name,
         planned: grasps.len(),
-        X_BO: rows4(X_BO_used),
-        execution: ExecutionJson::of(&run.log, grasps),
+        X_BO: rows4(&located.X_BO),
+        execution: ExecutionJson::of(&log, &grasps),
         placement,
-        error: run.result.as_ref().err().map(ToString::to_string),
+        error: result.as_ref().err().map(ToString::to_string),
     };
-    Ok((detail, (obj, run.log)))
+    Ok(Picked {
+        plan: plan.result,
+        plan_ms: outcome.plan_time_s * 1e3,
+        plan_detail,
+        pick_ms: outcome.execute_time_s * 1e3,
+        pick_detail,
+        log,
+        json,
+    })
 }
 
 fn summary(r: &DemoJson, out: &Path) -> String {

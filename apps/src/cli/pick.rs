@@ -7,10 +7,15 @@ use std::path::{Path, PathBuf};
 use std::time::Instant;
 
 use baxter_driver::{Arm, Robot, SimBaxter, SimConfig};
+use baxter_pick::{
+    CubeInImage, GraspSource, HandCamera, KnownPose, ObjectPoseSource, PickError, PickGrasp,
+    PickOutcome, PickRun, PickSetup, PlaceTarget, PoseOrigin, TfFrame, pick, pick_on, sim_object,
+    summarize,
+};
 use clap::ArgGroup;
-use cube_vision::{Camera, ColorTarget, LocateConfig};
+use cube_vision::{ColorTarget, LocateConfig};
 use mesh_sampling::MeshSurface;
-use nalgebra::{Isometry3, Point3, Vector3};
+use nalgebra::{Isometry3, Vector3};
 use serde::Serialize;
 
 use super::choices::MetricArg;
@@ -18,17 +23,13 @@ use super::json::rows4;
 use super::plan::{Defaults, PlannerArgs, config, no_grasp_hint, stop_message};
 use super::{ModelArgs, OutputArgs, load_mesh};
 use crate::error::AppError;
+use crate::inputs::object_name;
 use crate::locate_cube::ColorArg;
-use crate::pick::backend::{
-    ArmArg, BackendKind, FaultySim, RosConnect, lowest_z_B, object_name, require_available,
-    sim_object,
-};
-use crate::pick::error::{PickError, summarize};
-use crate::pick::grasps::{parse_grasps_json, plan_for_pick};
-use crate::pick::pose::{cube_pose, parse_pose_json};
+use crate::pick::app_error;
+use crate::pick::backend::{ArmArg, BackendKind, RosConnect, require_available};
+use crate::pick::grasps::parse_grasps_json;
+use crate::pick::pose::parse_pose_json;
 use crate::pick::report::{ExecutionJson, PlacementJson, RejectedJson, rejected_json};
-use crate::pick::run::{PickRun, PickSetup, pick_on};
-use crate::pick::sequence::PlaceTarget;
 use crate::pick::svg::PathPicture;
 
 /// Arguments of `pick`.
@@ -115,7 +116,7 @@ pub struct Args {
     /// Retreat after opening (m, base z).
     #[arg(long, default_value_t = 0.32, allow_negative_numbers = true)]
     pub retreat: f64,
-    /// How far the gripper frame (the finger pads' centre) sits behind the planner's contact
+    /// How far the gripper's endpoint E (the finger pads' centre) sits behind the planner's contact
     /// midpoint along the approach (m); the planner puts the fingertips at the contacts.
     #[arg(long, default_value_t = 0.015, allow_negative_numbers = true)]
     pub tool_offset: f64,
@@ -140,7 +141,8 @@ pub struct Args {
     /// Draw the arm's path to this SVG file.
     #[arg(long)]
     pub svg: Option<PathBuf>,
-    /// Test hook: press the simulated e-stop at this virtual time (s).
+    /// Test hook (feature `testing`): press the simulated e-stop at this virtual time (s).
+    #[cfg(feature = "testing")]
     #[arg(long, hide = true, allow_negative_numbers = true)]
     pub sim_estop_at: Option<f64>,
     #[command(flatten)]
@@ -272,59 +274,57 @@ pub struct PickTimingJson {
     pub total: f64,
 }
 
+/// A file's text, or bad input naming it.
 fn read(path: &Path, what: &str) -> Result<String, AppError> {
     std::fs::read_to_string(path)
         .map_err(|e| AppError::BadInput(format!("cannot read {what} {}: {e}", path.display())))
 }
 
-/// The object's pose from `--object-pose`, or from a cube located in `--cube-image`.
-///
-/// # Errors
-/// [`PickError::BadPose`] or [`PickError::CubeNotFound`].
-pub fn object_pose(
-    args: &Args,
-    mesh: &MeshSurface,
-) -> Result<(Isometry3<f64>, PoseSourceJson), AppError> {
+/// The pose source the flags name, and its kind and path for the report.
+fn pose_source(args: &Args) -> Result<(Box<dyn ObjectPoseSource>, &'static str, String), AppError> {
     if let Some(p) = &args.object_pose {
         let text = read(p, "object pose")?;
-        let X = parse_pose_json(&text).map_err(|reason| {
-            PickError::BadPose {
-                source_name: p.display().to_string(),
-                reason,
-            }
-            .into_app()
+        let X_BO = parse_pose_json(&text).map_err(|reason| {
+            AppError::BadInput(format!("object pose {}: {reason}", p.display()))
         })?;
         return Ok((
-            X,
-            PoseSourceJson {
-                kind: "file",
-                path: p.display().to_string(),
-                cube_center: None,
-                cube_yaw_rad: None,
-            },
+            Box::new(KnownPose { X_BO }),
+            "file",
+            p.display().to_string(),
         ));
     }
-    let (Some(img), Some(cam)) = (&args.cube_image, &args.camera) else {
-        return Err(PickError::NeedsRos { flag: "--tf-frame" }.into_app());
+    if let (Some(img), Some(cam)) = (&args.cube_image, &args.camera) {
+        let text = read(cam, "camera file")?;
+        let camera = crate::inputs::camera(&text)
+            .map_err(|e| AppError::BadInput(format!("camera file {}: {e}", cam.display())))?;
+        let image = image::open(img)
+            .map_err(|e| AppError::BadInput(format!("cannot read image {}: {e}", img.display())))?
+            .to_rgb8();
+        let name = img.display().to_string();
+        let source = CubeInImage {
+            image,
+            camera,
+            config: locate_config(args),
+            image_name: name.clone(),
+        };
+        return Ok((Box::new(source), "cube_image", name));
+    }
+    if let Some(frame) = &args.tf_frame {
+        let source = TfFrame {
+            frame: frame.clone(),
+            timeout_s: args.tf_timeout,
+        };
+        return Ok((Box::new(source), "tf", frame.clone()));
+    }
+    // The argument group leaves --cube-from-camera; its name is the ROS topic.
+    let arm: Arm = args.arm.into();
+    let topic = format!("/cameras/{}_hand_camera/image", arm.name());
+    let source = HandCamera {
+        arm,
+        config: locate_config(args),
+        camera_name: topic.clone(),
     };
-    let text = read(cam, "camera file")?;
-    let camera = crate::inputs::camera(&text)
-        .map_err(|e| AppError::BadInput(format!("camera file {}: {e}", cam.display())))?;
-    let image = image::open(img)
-        .map_err(|e| AppError::BadInput(format!("cannot read image {}: {e}", img.display())))?
-        .to_rgb8();
-    let config = locate_config(args);
-    let (X_BO, p, yaw) = locate_cube(&image, &camera, &config, mesh, &img.display().to_string())
-        .map_err(PickError::into_app)?;
-    Ok((
-        X_BO,
-        PoseSourceJson {
-            kind: "cube_image",
-            path: img.display().to_string(),
-            cube_center: Some([p.x, p.y, p.z]),
-            cube_yaw_rad: Some(yaw),
-        },
-    ))
+    Ok((Box::new(source), "hand_camera", topic))
 }
 
 /// The cube-vision settings of the --cube-* flags.
@@ -335,88 +335,6 @@ fn locate_config(args: &Args) -> LocateConfig {
         color: color_target(args.cube_color),
         ..LocateConfig::default()
     }
-}
-
-#[cfg_attr(not(feature = "ros"), allow(dead_code))]
-/// A robot's camera image as cube-vision's image and camera: the intrinsics it came with, no
-/// distortion (Baxter's `camera_info` for rectified use), and `X_BC` as the camera's pose.
-///
-/// # Errors
-/// [`PickError::BadParameter`] for an image whose size, encoding or intrinsics cube-vision
-/// cannot use.
-pub fn vision_input(img: &baxter_driver::Image) -> Result<(image::RgbImage, Camera), PickError> {
-    use baxter_driver::robot::ImageEncoding;
-    let bad = |m: String| PickError::BadParameter(format!("hand camera image: {m}"));
-    let n = img.width as usize * img.height as usize;
-    let bpp = img.encoding.bytes_per_pixel();
-    if img.data.len() != n * bpp {
-        return Err(bad(format!(
-            "{}x{} with {} bytes, expected {}",
-            img.width,
-            img.height,
-            img.data.len(),
-            n * bpp
-        )));
-    }
-    let rgb: Vec<u8> = match img.encoding {
-        ImageEncoding::Rgb8 => img.data.clone(),
-        ImageEncoding::Bgra8 => img
-            .data
-            .chunks_exact(4)
-            .flat_map(|p| [p[2], p[1], p[0]])
-            .collect(),
-        ImageEncoding::Mono8 => img.data.iter().flat_map(|&v| [v, v, v]).collect(),
-        other => return Err(bad(format!("encoding {other:?} is not supported"))),
-    };
-    let image = image::RgbImage::from_raw(img.width, img.height, rgb)
-        .ok_or_else(|| bad("buffer does not match its size".into()))?;
-    let k = &img.intrinsics;
-    let camera = Camera::new(
-        img.width,
-        img.height,
-        cube_vision::Intrinsics {
-            fx: k.fx,
-            fy: k.fy,
-            cx: k.cx,
-            cy: k.cy,
-            skew: 0.0,
-        },
-        cube_vision::Distortion::default(),
-        img.X_BC,
-    )
-    .map_err(|e| bad(e.to_string()))?;
-    Ok((image, camera))
-}
-
-#[cfg_attr(not(feature = "ros"), allow(dead_code))]
-/// Locates the cube in one image from `arm`'s hand camera on `robot`.
-///
-/// # Errors
-/// [`PickError::Robot`] when no image arrives, [`PickError::CubeNotFound`] naming the topic.
-pub fn cube_from_camera(
-    robot: &mut dyn Robot,
-    arm: Arm,
-    config: &LocateConfig,
-    mesh: &MeshSurface,
-    topic: &str,
-) -> Result<(Isometry3<f64>, PoseSourceJson), PickError> {
-    let img = robot.camera_image(arm).map_err(|e| PickError::Robot {
-        stage: format!("read an image from {topic}"),
-        attempt: 0,
-        source: e,
-        stop: "nothing was moving".into(),
-    })?;
-    let (image, camera) = vision_input(&img)?;
-    let (X_BO, p, yaw) = locate_cube(&image, &camera, config, mesh, topic)?;
-    Ok((
-        X_BO,
-        PoseSourceJson {
-            kind: "hand_camera",
-            path: topic.to_string(),
-            cube_center: Some([p.x, p.y, p.z]),
-            cube_yaw_rad: Some(yaw),
-        },
-    ))
 }
 
 /// The CLI colour as cube-vision's.
@@ -430,39 +348,7 @@ pub fn color_target(c: ColorArg) -> ColorTarget {
     }
 }
 
-/// Locates the cube and returns the cube mesh's pose `X_BO`, the centre (m, base) and yaw (rad).
-///
-/// # Errors
-/// [`PickError::CubeNotFound`] naming `image_name`, or `BadParameter` for refused input.
-pub fn locate_cube(
-    image: &image::RgbImage,
-    camera: &Camera,
-    config: &LocateConfig,
-    mesh: &MeshSurface,
-    image_name: &str,
-) -> Result<(Isometry3<f64>, Point3<f64>, f64), PickError> {
-    let est = cube_vision::locate(image, camera, config).map_err(|e| match e {
-        cube_vision::LocateError::BadInput(m) => {
-            PickError::BadParameter(format!("cube location: {m}"))
-        }
-        other => PickError::CubeNotFound {
-            image: image_name.to_string(),
-            reason: format!(
-                "{other} (looked for a {:?} cube of {} m on the table at z = {} m)",
-                config.color, config.cube_size, config.table_z
-            ),
-        },
-    })?;
-    let bb = &mesh.report().bounding_box;
-    let centre = Point3::from((bb.min.coords + bb.max.coords) / 2.0);
-    Ok((
-        cube_pose(&est.p_WCube, est.yaw, &centre),
-        est.p_WCube,
-        est.yaw,
-    ))
-}
-
-/// The setup from the flags.
+/// The set-up from the flags.
 fn setup(args: &Args, table_z: f64) -> Result<PickSetup, AppError> {
     let arm: Arm = args.arm.into();
     let mut s = PickSetup::new(arm, table_z);
@@ -477,11 +363,7 @@ fn setup(args: &Args, table_z: f64) -> Result<PickSetup, AppError> {
     if let Some(p) = &args.place_pose {
         let text = read(p, "place pose")?;
         let X = parse_pose_json(&text).map_err(|reason| {
-            PickError::BadPose {
-                source_name: p.display().to_string(),
-                reason,
-            }
-            .into_app()
+            AppError::BadInput(format!("object pose {}: {reason}", p.display()))
         })?;
         s.sequence.place = PlaceTarget::Pose(X);
     }
@@ -493,8 +375,8 @@ fn setup(args: &Args, table_z: f64) -> Result<PickSetup, AppError> {
             args.place_tolerance
         )));
     }
-    s.sequence.validate().map_err(PickError::into_app)?;
-    s.exec.validate().map_err(PickError::into_app)?;
+    s.sequence.validate().map_err(app_error)?;
+    s.exec.validate().map_err(app_error)?;
     Ok(s)
 }
 
@@ -509,7 +391,7 @@ pub fn sim_with_object(
     X_BO: Isometry3<f64>,
     table_z: f64,
     seed: u64,
-) -> Result<(FaultySim, usize), PickError> {
+) -> Result<(SimBaxter, usize), PickError> {
     let mut sim = SimBaxter::new(SimConfig {
         table_top_z: table_z,
         ..SimConfig::default()
@@ -521,7 +403,14 @@ pub fn sim_with_object(
         source: e,
         stop: "nothing was moving".into(),
     })?;
-    Ok((FaultySim::new(sim), id))
+    Ok((sim, id))
+}
+
+/// `flag` needs the ROS backend: bad input saying what to use with the simulation.
+fn needs_ros(flag: &str) -> AppError {
+    AppError::BadInput(format!(
+        "{flag} needs --backend ros; with --backend sim give --object-pose or --cube-image"
+    ))
 }
 
 /// Flags only one backend can honour, and the /tf timeout.
@@ -529,20 +418,18 @@ fn check_backend_flags(args: &Args) -> Result<(), AppError> {
     match args.backend {
         BackendKind::Sim => {
             if args.tf_frame.is_some() {
-                return Err(PickError::NeedsRos { flag: "--tf-frame" }.into_app());
+                return Err(needs_ros("--tf-frame"));
             }
             if args.cube_from_camera {
-                return Err(PickError::NeedsRos {
-                    flag: "--cube-from-camera",
-                }
-                .into_app());
+                return Err(needs_ros("--cube-from-camera"));
             }
         }
         BackendKind::Ros => {
-            for (flag, given) in [
-                ("--each-grasp", args.each_grasp),
-                ("--sim-estop-at", args.sim_estop_at.is_some()),
-            ] {
+            #[cfg(feature = "testing")]
+            let estop = args.sim_estop_at.is_some();
+            #[cfg(not(feature = "testing"))]
+            let estop = false;
+            for (flag, given) in [("--each-grasp", args.each_grasp), ("--sim-estop-at", estop)] {
                 if given {
                     return Err(AppError::BadInput(format!(
                         "{flag} needs --backend sim (it runs fresh simulations), got --backend ros"
@@ -573,7 +460,7 @@ pub fn ros_connect(args: &Args) -> RosConnect {
 
 /// What the execution stage produced, on either backend.
 struct Outcome {
-    run: PickRun,
+    outcome: PickOutcome,
     /// The object's pose after the pick, where known (sim; ROS with --tf-frame).
     final_X_BO: Option<Isometry3<f64>>,
     /// Why the final pose could not be read (ROS).
@@ -581,58 +468,62 @@ struct Outcome {
     each: Option<Vec<EachJson>>,
 }
 
-/// The object pose over ROS: from /tf, the hand camera, or the flags as in simulation.
-#[cfg(feature = "ros")]
-fn ros_object_pose(
+/// The pick on a connected robot; with --tf-frame the object's final pose is read again.
+#[cfg_attr(not(feature = "ros"), allow(dead_code))]
+fn run_on_robot(
+    robot: &mut dyn Robot,
     args: &Args,
     mesh: &MeshSurface,
-    robot: &mut baxter_driver::ros::RosBaxter,
-) -> Result<(Isometry3<f64>, PoseSourceJson), AppError> {
-    if let Some(frame) = &args.tf_frame {
-        let X_BO = crate::pick::backend::tf_pose(robot, frame, args.tf_timeout)
-            .map_err(PickError::into_app)?;
-        return Ok((
-            X_BO,
-            PoseSourceJson {
-                kind: "tf",
-                path: frame.clone(),
-                cube_center: None,
-                cube_yaw_rad: None,
-            },
-        ));
-    }
-    if args.cube_from_camera {
-        let arm: Arm = args.arm.into();
-        let topic = baxter_driver::ros::topics::camera_image(arm);
-        return cube_from_camera(robot, arm, &locate_config(args), mesh, &topic)
-            .map_err(PickError::into_app);
-    }
-    object_pose(args, mesh)
-}
-
-/// The pick on the robot over ROS; with --tf-frame the object's final pose is read from /tf.
-#[cfg(feature = "ros")]
-fn run_on_ros(
-    robot: &mut baxter_driver::ros::RosBaxter,
-    args: &Args,
     setup: &PickSetup,
     X_BO: &Isometry3<f64>,
-    grasps: &[crate::pick::grasps::GraspSpec],
+    grasps: &GraspSource,
 ) -> Result<Outcome, AppError> {
-    let run = pick_on(robot, setup, X_BO, grasps).map_err(PickError::into_app)?;
+    let outcome = pick(robot, mesh, X_BO, setup, grasps).map_err(app_error)?;
     let (mut final_X_BO, mut final_error) = (None, None);
-    if let (Some(frame), Ok(_)) = (&args.tf_frame, &run.result) {
-        match crate::pick::backend::tf_pose(robot, frame, args.tf_timeout) {
-            Ok(X) => final_X_BO = Some(X),
+    let placed = outcome.run.as_ref().is_some_and(|r| r.result.is_ok());
+    if let (Some(frame), true) = (&args.tf_frame, placed) {
+        let mut again = TfFrame {
+            frame: frame.clone(),
+            timeout_s: args.tf_timeout,
+        };
+        match again.locate(Some(robot), mesh) {
+            Ok(l) => final_X_BO = Some(l.X_BO),
             Err(e) => final_error = Some(e),
         }
     }
     Ok(Outcome {
-        run,
+        outcome,
         final_X_BO,
         final_error,
         each: None,
     })
+}
+
+/// Each grasp alone in a fresh simulation (`--each-grasp`).
+fn each_grasp(
+    args: &Args,
+    name: &str,
+    mesh: &MeshSurface,
+    X_BO: Isometry3<f64>,
+    setup: &PickSetup,
+    grasps: &[PickGrasp],
+) -> Result<Vec<EachJson>, AppError> {
+    let mut v = Vec::new();
+    for (k, g) in grasps.iter().enumerate() {
+        let (mut robot, id) =
+            sim_with_object(name, mesh, X_BO, setup.table_z, args.model.seed).map_err(app_error)?;
+        let r = pick_on(&mut robot, setup, &X_BO, std::slice::from_ref(g)).map_err(app_error)?;
+        let fin = robot.objects()[id].X_BO;
+        let err = (fin.translation.vector - r.target_X_BO.translation.vector).norm();
+        v.push(EachJson {
+            index: k,
+            placed: r.result.is_ok() && err <= args.place_tolerance,
+            position_error_m: r.result.is_ok().then_some(err),
+            rejected: r.log.rejected.first().map(|(_, why)| rejected_json(k, why)),
+            error: r.result.as_ref().err().map(ToString::to_string),
+        });
+    }
+    Ok(v)
 }
 
 /// The pick in simulation (and each grasp alone with --each-grasp).
@@ -642,39 +533,35 @@ fn run_on_sim(
     mesh: &MeshSurface,
     X_BO: Isometry3<f64>,
     setup: &PickSetup,
-    grasps: &[crate::pick::grasps::GraspSpec],
+    grasps: &GraspSource,
 ) -> Result<Outcome, AppError> {
-    let (table_z, seed) = (setup.table_z, args.model.seed);
-    let mut each = None;
-    if args.each_grasp {
-        let mut v = Vec::new();
-        for (k, g) in grasps.iter().enumerate() {
-            let (mut robot, id) =
-                sim_with_object(name, mesh, X_BO, table_z, seed).map_err(PickError::into_app)?;
-            let r = pick_on(&mut robot, setup, &X_BO, std::slice::from_ref(g))
-                .map_err(PickError::into_app)?;
-            let fin = robot.sim.objects()[id].X_BO;
-            let err = (fin.translation.vector - r.target_X_BO.translation.vector).norm();
-            v.push(EachJson {
-                index: k,
-                placed: r.result.is_ok() && err <= args.place_tolerance,
-                position_error_m: r.result.is_ok().then_some(err),
-                rejected: r.log.rejected.first().map(|(_, why)| rejected_json(k, why)),
-                error: r.result.as_ref().err().map(ToString::to_string),
-            });
-        }
-        each = Some(v);
-    }
-    // The report's main run: the normal pick over all grasps.
-    let (mut robot, id) =
-        sim_with_object(name, mesh, X_BO, table_z, seed).map_err(PickError::into_app)?;
-    if each.is_none() {
-        robot.estop_at_s = args.sim_estop_at;
-    }
-    let run = pick_on(&mut robot, setup, &X_BO, grasps).map_err(PickError::into_app)?;
+    let (sim, id) =
+        sim_with_object(name, mesh, X_BO, setup.table_z, args.model.seed).map_err(app_error)?;
+    #[cfg(feature = "testing")]
+    let mut robot = {
+        let mut r = baxter_pick::testing::FaultySim::new(sim);
+        r.estop_at_s = if args.each_grasp {
+            None
+        } else {
+            args.sim_estop_at
+        };
+        r
+    };
+    #[cfg(not(feature = "testing"))]
+    let mut robot = sim;
+    let outcome = pick(&mut robot, mesh, &X_BO, setup, grasps).map_err(app_error)?;
+    #[cfg(feature = "testing")]
+    let sim = &robot.sim;
+    #[cfg(not(feature = "testing"))]
+    let sim = &robot;
+    let final_X_BO = Some(sim.objects()[id].X_BO);
+    let each = match (args.each_grasp, &outcome.run) {
+        (true, Some(_)) => Some(each_grasp(args, name, mesh, X_BO, setup, &outcome.grasps)?),
+        _ => None,
+    };
     Ok(Outcome {
-        run,
-        final_X_BO: Some(robot.sim.objects()[id].X_BO),
+        outcome,
+        final_X_BO,
         final_error: None,
         each,
     })
@@ -687,113 +574,125 @@ fn run_on_sim(
 /// driver failure, including a lost ROS connection (1).
 pub fn run(args: Args) -> Result<(), AppError> {
     let t0 = Instant::now();
-    require_available(args.backend).map_err(PickError::into_app)?;
+    require_available(args.backend)?;
     check_backend_flags(&args)?;
     let mesh = load_mesh(&args.model)?;
     let name = object_name(&args.model.mesh);
     #[cfg(feature = "ros")]
     let mut ros = match args.backend {
-        BackendKind::Ros => Some(
-            crate::pick::backend::connect_ros(&ros_connect(&args)).map_err(PickError::into_app)?,
-        ),
+        BackendKind::Ros => {
+            Some(crate::pick::backend::connect_ros(&ros_connect(&args)).map_err(app_error)?)
+        }
         BackendKind::Sim => None,
     };
+    // The one place the backend is chosen: everything below takes `&mut dyn Robot`.
     #[cfg(feature = "ros")]
-    let (X_BO, pose_source) = match ros.as_mut() {
-        Some(robot) => ros_object_pose(&args, &mesh, robot)?,
-        None => object_pose(&args, &mesh)?,
-    };
+    let mut live: Option<&mut dyn Robot> = ros.as_mut().map(|r| r as &mut dyn Robot);
     #[cfg(not(feature = "ros"))]
-    let (X_BO, pose_source) = object_pose(&args, &mesh)?;
-    let table_z = if args.cube_image.is_some() || args.cube_from_camera {
-        args.table_z
-    } else {
-        lowest_z_B(&mesh, &X_BO)
+    let mut live: Option<&mut dyn Robot> = None;
+
+    let (mut source, kind, path) = pose_source(&args)?;
+    let robot: Option<&mut dyn Robot> = match &mut live {
+        Some(r) => Some(&mut **r),
+        None => None,
+    };
+    let located = source.locate(robot, &mesh).map_err(app_error)?;
+    let (X_BO, table_z) = (located.X_BO, located.table_z);
+    let (cube_center, cube_yaw_rad) = match located.origin {
+        PoseOrigin::Cube { p_BCube, yaw } => (Some([p_BCube.x, p_BCube.y, p_BCube.z]), Some(yaw)),
+        _ => (None, None),
+    };
+    let pose_source = PoseSourceJson {
+        kind,
+        path,
+        cube_center,
+        cube_yaw_rad,
     };
     let setup = setup(&args, table_z)?;
     let inputs_ms = t0.elapsed().as_secs_f64() * 1e3;
 
-    let t = Instant::now();
-    let (grasps, grasps_source, plan_message) = match &args.grasps {
+    let (grasps, grasps_source, plan_cfg) = match &args.grasps {
         Some(p) => {
             let text = read(p, "grasps file")?;
             let g = parse_grasps_json(&text).map_err(|reason| {
-                PickError::BadGrasps {
-                    source_name: p.display().to_string(),
-                    reason,
-                }
-                .into_app()
+                AppError::BadInput(format!("grasps {}: {reason}", p.display()))
             })?;
-            (g, "file", None)
+            (GraspSource::Given(g), "file", None)
         }
         None => {
             let (cfg, _) = config(&args.model, &args.planner, args.metric, Defaults::Physical)?;
-            // Over ROS the reach check sees the real robot's other arm.
-            #[cfg(feature = "ros")]
-            let live: Option<&mut dyn baxter_driver::Robot> =
-                ros.as_mut().map(|r| r as &mut dyn baxter_driver::Robot);
-            #[cfg(not(feature = "ros"))]
-            let live: Option<&mut dyn baxter_driver::Robot> = None;
-            let planned = plan_for_pick(&mesh, &cfg, &setup, &X_BO, live, !args.no_reach_check)?;
-            let result = planned.result;
-            let mut msg = stop_message(&result, &cfg);
-            if let Some(note) = &planned.reach_note {
-                msg = format!("{msg}; {note}");
-            }
-            if result.grasps.is_empty() {
-                let error = PickError::NoGrasps {
-                    object: args.model.mesh.display().to_string(),
-                    reason: format!("{msg}; {}", no_grasp_hint(&result, &cfg, &mesh)),
-                };
-                // The report still goes out: nothing was tried, and why.
-                args.output.write_json(&PickJson {
-                    backend: args.backend.name(),
-                    arm: setup.arm.name(),
-                    mesh: args.model.mesh.display().to_string(),
-                    pose_source,
-                    X_BO: rows4(&X_BO),
-                    table_z,
-                    grasps_source: "planned",
-                    grasp_count: 0,
-                    plan_message: Some(msg),
-                    sequence: SequenceJson::of(&setup, &setup.sequence.target_X_BO(&X_BO)),
-                    execution: ExecutionJson::default(),
-                    placement: None,
-                    each_grasp: None,
-                    success: false,
-                    error: Some(error.to_string()),
-                    timing_ms: (!args.output.no_timing).then(|| PickTimingJson {
-                        inputs: inputs_ms,
-                        grasps: t.elapsed().as_secs_f64() * 1e3,
-                        execute: 0.0,
-                        total: t0.elapsed().as_secs_f64() * 1e3,
-                    }),
-                })?;
-                return Err(error.into_app());
-            }
-            (planned.grasps, "planned", Some(msg))
+            let source = GraspSource::Plan {
+                config: Box::new(cfg.clone()),
+                reach_check: !args.no_reach_check,
+            };
+            (source, "planned", Some(cfg))
         }
     };
-    let grasps_ms = t.elapsed().as_secs_f64() * 1e3;
 
-    let t = Instant::now();
-    #[cfg(feature = "ros")]
-    let on_ros = match ros.as_mut() {
-        Some(robot) => Some(run_on_ros(robot, &args, &setup, &X_BO, &grasps)?),
-        None => None,
-    };
-    #[cfg(not(feature = "ros"))]
-    let on_ros: Option<Outcome> = None;
+    // Over ROS the reach check sees the real robot's other arm.
     let Outcome {
-        run,
+        outcome,
         final_X_BO,
         final_error,
         each,
-    } = match on_ros {
-        Some(o) => o,
+    } = match live {
+        Some(robot) => run_on_robot(robot, &args, &mesh, &setup, &X_BO, &grasps)?,
         None => run_on_sim(&args, &name, &mesh, X_BO, &setup, &grasps)?,
     };
-    let execute_ms = t.elapsed().as_secs_f64() * 1e3;
+    let plan_message = match (&outcome.plan, &plan_cfg) {
+        (Some(p), Some(cfg)) => {
+            let msg = stop_message(&p.result, cfg);
+            Some(match &p.reach_note {
+                Some(note) => format!("{msg}; {note}"),
+                None => msg,
+            })
+        }
+        _ => None,
+    };
+    let grasps_ms = outcome.plan_time_s * 1e3;
+    let execute_ms = outcome.execute_time_s * 1e3;
+    let timing = |total: f64| {
+        (!args.output.no_timing).then_some(PickTimingJson {
+            inputs: inputs_ms,
+            grasps: grasps_ms,
+            execute: execute_ms,
+            total,
+        })
+    };
+
+    let Some(run) = outcome.run else {
+        // Planning found nothing, so nothing was tried: the report still goes out, with why.
+        let (Some(p), Some(cfg)) = (&outcome.plan, &plan_cfg) else {
+            return Err(AppError::Failure(
+                "baxter-pick returned no run for given grasps".into(),
+            ));
+        };
+        let msg = plan_message.clone().unwrap_or_default();
+        let error = PickError::NoGrasps {
+            object: args.model.mesh.display().to_string(),
+            reason: format!("{msg}; {}", no_grasp_hint(&p.result, cfg, &mesh)),
+        };
+        args.output.write_json(&PickJson {
+            backend: args.backend.name(),
+            arm: setup.arm.name(),
+            mesh: args.model.mesh.display().to_string(),
+            pose_source,
+            X_BO: rows4(&X_BO),
+            table_z,
+            grasps_source: "planned",
+            grasp_count: 0,
+            plan_message,
+            sequence: SequenceJson::of(&setup, &setup.sequence.target_X_BO(&X_BO)),
+            execution: ExecutionJson::default(),
+            placement: None,
+            each_grasp: None,
+            success: false,
+            error: Some(error.to_string()),
+            timing_ms: timing(t0.elapsed().as_secs_f64() * 1e3),
+        })?;
+        return Err(app_error(error));
+    };
+    let grasps = outcome.grasps;
 
     let placement = final_X_BO
         .as_ref()
@@ -826,12 +725,7 @@ pub fn run(args: Args) -> Result<(), AppError> {
         each_grasp: each,
         success,
         error: error.clone(),
-        timing_ms: (!args.output.no_timing).then(|| PickTimingJson {
-            inputs: inputs_ms,
-            grasps: grasps_ms,
-            execute: execute_ms,
-            total: t0.elapsed().as_secs_f64() * 1e3,
-        }),
+        timing_ms: timing(t0.elapsed().as_secs_f64() * 1e3),
     };
     args.output.write_json(&json)?;
     if let Some(path) = &args.svg {
@@ -861,8 +755,8 @@ pub fn run(args: Args) -> Result<(), AppError> {
     }
     args.output.summary(&summary(&json, &run));
     match (run.result, final_error) {
-        (Err(e), _) => Err(e.into_app()),
-        (Ok(_), Some(e)) => Err(e.into_app()),
+        (Err(e), _) => Err(app_error(e)),
+        (Ok(_), Some(e)) => Err(app_error(e)),
         (Ok(_), None) => match error {
             Some(m) => Err(AppError::NoFeasible(m)),
             None => Ok(()),
@@ -912,87 +806,4 @@ fn summary(j: &PickJson, run: &PickRun) -> String {
         let _ = writeln!(s, "  rejections: {}", summarize(&run.log.rejected));
     }
     s
-}
-
-#[cfg(test)]
-mod tests {
-    use super::*;
-    use crate::pick::motion::pointing_down;
-    use baxter_driver::robot::{CameraIntrinsics, ImageEncoding};
-    use baxter_driver::{IkGoal, Image, NEUTRAL, SimObject};
-    use mesh_sampling::{RepairOptions, shapes};
-
-    #[test]
-    fn robot_images_become_vision_input_with_their_intrinsics_and_pose() {
-        let X_BC = Isometry3::translation(0.6, 0.1, 0.3);
-        let img = Image {
-            width: 2,
-            height: 1,
-            encoding: ImageEncoding::Bgra8,
-            data: vec![10, 20, 30, 255, 1, 2, 3, 255],
-            intrinsics: CameraIntrinsics {
-                fx: 400.0,
-                fy: 401.0,
-                cx: 1.0,
-                cy: 0.5,
-            },
-            X_BC,
-            stamp_s: 0.0,
-        };
-        let (rgb, cam) = vision_input(&img).unwrap();
-        assert_eq!(rgb.get_pixel(0, 0).0, [30, 20, 10]);
-        assert_eq!(rgb.get_pixel(1, 0).0, [3, 2, 1]);
-        assert_eq!(cam.intrinsics().fy, 401.0);
-        assert_eq!(*cam.X_WC(), X_BC);
-        let short = Image {
-            data: vec![0; 7],
-            ..img
-        };
-        let e = vision_input(&short).unwrap_err();
-        assert!(
-            e.to_string().contains("2x1 with 7 bytes, expected 8"),
-            "{e}"
-        );
-    }
-
-    #[test]
-    fn the_cube_is_located_in_the_simulated_hand_camera() {
-        let table_z = -0.2;
-        let mut sim = SimBaxter::new(SimConfig::default()).unwrap();
-        let p_BCube = Point3::new(0.62, 0.05, table_z + 0.025);
-        sim.add_object(SimObject::cuboid(
-            "cube",
-            Vector3::repeat(0.05),
-            Isometry3::new(p_BCube.coords, Vector3::z() * 0.3),
-        ))
-        .unwrap();
-        let arm = Arm::Left;
-        let model = sim.model().clone();
-        let look = pointing_down(Vector3::new(0.57, 0.08, table_z + 0.42));
-        let q = model
-            .arm(arm)
-            .ik(&IkGoal::Pose(look), &NEUTRAL, &Default::default())
-            .unwrap()
-            .q;
-        sim.set_joint_positions(arm, q.as_slice()).unwrap();
-        let raw = shapes::cuboid(Vector3::repeat(0.05)).unwrap();
-        let mesh = MeshSurface::from_raw(raw, &RepairOptions::default()).unwrap();
-        let config = LocateConfig {
-            cube_size: 0.05,
-            table_z,
-            color: ColorTarget::Red,
-            ..LocateConfig::default()
-        };
-        let (X_BO, source) = cube_from_camera(&mut sim, arm, &config, &mesh, "left hand").unwrap();
-        assert_eq!(source.kind, "hand_camera");
-        // The cube mesh is centred on O: O lands on the cube's centre.
-        let err = (X_BO.translation.vector - p_BCube.coords).norm();
-        assert!(
-            err < 0.01,
-            "located {:?}, expected {p_BCube}",
-            X_BO.translation
-        );
-        let center = source.cube_center.unwrap();
-        assert!((center[2] - p_BCube.z).abs() < 0.01, "{center:?}");
-    }
 }

@@ -1,15 +1,16 @@
-//! Which robot runs the pick: the simulation (with a fault-injecting wrapper for tests), or
-//! Baxter over ROS1 (`RosBaxter`, feature `ros`), and the simulated scene.
+//! `--backend sim|ros` and `--arm`: which robot runs the pick, the simulation or Baxter over
+//! ROS1 (`RosBaxter`, feature `ros`), and how to connect to it.
 //!
-//! Everything downstream takes `&mut dyn Robot`, so both run the same planning, execution and
-//! verification. A build without the `ros` feature refuses `--backend ros` with a typed error.
+//! Everything downstream takes `&mut dyn Robot` (baxter-pick), so both run the same planning,
+//! execution and verification. A build without the `ros` feature refuses `--backend ros`.
 
-use baxter_driver::{
-    Arm, BaxterModel, GripperState, Image, JointState, Robot, RobotError, SimBaxter,
-};
+use baxter_driver::Arm;
+#[cfg(feature = "ros")]
+use baxter_driver::{Robot, RobotError};
+#[cfg(feature = "ros")]
+use baxter_pick::PickError;
 
-use super::error::PickError;
-pub use super::scene::{lowest_z_B, object_name, sim_object, table_obstacle};
+use crate::error::AppError;
 
 /// `--backend`.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
@@ -33,14 +34,18 @@ impl BackendKind {
 /// Checks that this build can run `kind`.
 ///
 /// # Errors
-/// [`PickError::NoRosBackend`] for [`BackendKind::Ros`] in a build without the `ros` feature.
-pub fn require_available(kind: BackendKind) -> Result<(), PickError> {
+/// Bad input for [`BackendKind::Ros`] in a build without the `ros` feature, saying how to
+/// rebuild.
+pub fn require_available(kind: BackendKind) -> Result<(), AppError> {
     match kind {
         BackendKind::Sim => Ok(()),
         #[cfg(feature = "ros")]
         BackendKind::Ros => Ok(()),
         #[cfg(not(feature = "ros"))]
-        BackendKind::Ros => Err(PickError::NoRosBackend),
+        BackendKind::Ros => Err(AppError::BadInput(
+            "this build has no ROS backend; rebuild with --features ros (or use --backend sim, the default)"
+                .into(),
+        )),
     }
 }
 
@@ -92,33 +97,6 @@ pub fn connect_ros(c: &RosConnect) -> Result<baxter_driver::ros::RosBaxter, Pick
     Ok(robot)
 }
 
-/// The pose of `frame` in `base` from `/tf`, `X_BO`, waiting at most `timeout_s`.
-///
-/// # Errors
-/// [`PickError::TfFrame`] naming the frame when no fresh transform chain to `base` arrives in
-/// time (with the frames that did), [`PickError::Robot`] when the connection is lost.
-#[cfg(feature = "ros")]
-pub fn tf_pose(
-    robot: &mut baxter_driver::ros::RosBaxter,
-    frame: &str,
-    timeout_s: f64,
-) -> Result<nalgebra::Isometry3<f64>, PickError> {
-    match robot.lookup_transform("base", frame, timeout_s) {
-        Ok(X) => Ok(X),
-        Err(RobotError::Timeout { what, waited_s }) => Err(PickError::TfFrame {
-            frame: frame.to_string(),
-            reason: format!("waited {waited_s:.1} s for {what}"),
-        }),
-        Err(RobotError::InvalidCommand(m)) => Err(PickError::BadParameter(m)),
-        Err(e) => Err(PickError::Robot {
-            stage: format!("read /tf frame `{frame}`"),
-            attempt: 0,
-            source: e,
-            stop: "nothing was moving".into(),
-        }),
-    }
-}
-
 /// `--arm`.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
 pub enum ArmArg {
@@ -137,106 +115,17 @@ impl From<ArmArg> for Arm {
     }
 }
 
-/// A [`SimBaxter`] that can be told to press its e-stop at a virtual time, to test the safe
-/// stop mid-sequence. Otherwise it is the simulation itself.
-#[derive(Debug, Clone)]
-pub struct FaultySim {
-    /// The simulation.
-    pub sim: SimBaxter,
-    /// Press the e-stop when the clock reaches this (s); `None` never.
-    pub estop_at_s: Option<f64>,
-}
-
-impl FaultySim {
-    /// The simulation, never faulting.
-    pub fn new(sim: SimBaxter) -> Self {
-        Self {
-            sim,
-            estop_at_s: None,
-        }
-    }
-
-    fn due(&mut self) {
-        if let Some(t) = self.estop_at_s
-            && self.sim.time_s() >= t
-        {
-            self.sim.trigger_estop();
-            self.estop_at_s = None;
-        }
-    }
-}
-
-impl Robot for FaultySim {
-    fn model(&self) -> &BaxterModel {
-        self.sim.model()
-    }
-    fn enable(&mut self) -> Result<(), RobotError> {
-        self.due();
-        self.sim.enable()
-    }
-    fn disable(&mut self) -> Result<(), RobotError> {
-        self.sim.disable()
-    }
-    fn is_enabled(&mut self) -> Result<bool, RobotError> {
-        self.sim.is_enabled()
-    }
-    fn joint_state(&mut self, arm: Arm) -> Result<JointState, RobotError> {
-        self.sim.joint_state(arm)
-    }
-    fn command_joint_positions(&mut self, arm: Arm, q: &[f64]) -> Result<(), RobotError> {
-        self.due();
-        self.sim.command_joint_positions(arm, q)
-    }
-    fn wait(&mut self, duration_s: f64) -> Result<(), RobotError> {
-        if let Some(t) = self.estop_at_s {
-            let now = self.sim.time_s();
-            if now + duration_s >= t {
-                self.sim.wait((t - now).max(0.0))?;
-                self.sim.trigger_estop();
-                self.estop_at_s = None;
-                return Err(RobotError::EStop);
-            }
-        }
-        if self.sim.is_estopped() {
-            return Err(RobotError::EStop);
-        }
-        self.sim.wait(duration_s)
-    }
-    fn time_s(&self) -> f64 {
-        self.sim.time_s()
-    }
-    fn stop(&mut self) -> Result<(), RobotError> {
-        self.sim.stop()
-    }
-    fn gripper_calibrate(&mut self, arm: Arm) -> Result<(), RobotError> {
-        self.due();
-        self.sim.gripper_calibrate(arm)
-    }
-    fn gripper_set_position(&mut self, arm: Arm, percent: f64) -> Result<(), RobotError> {
-        self.due();
-        self.sim.gripper_set_position(arm, percent)
-    }
-    fn gripper_state(&mut self, arm: Arm) -> Result<GripperState, RobotError> {
-        self.sim.gripper_state(arm)
-    }
-    fn camera_image(&mut self, arm: Arm) -> Result<Image, RobotError> {
-        self.sim.camera_image(arm)
-    }
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;
-    use baxter_driver::SimConfig;
 
     #[test]
     #[cfg(not(feature = "ros"))]
     fn ros_is_refused_sim_is_available() {
         assert!(require_available(BackendKind::Sim).is_ok());
-        assert_eq!(
-            require_available(BackendKind::Ros).unwrap_err(),
-            PickError::NoRosBackend
-        );
+        let e = require_available(BackendKind::Ros).unwrap_err();
+        assert_eq!(e.exit_code(), 2);
+        assert!(e.to_string().contains("rebuild with --features ros"), "{e}");
         assert_eq!(Arm::from(ArmArg::Right), Arm::Right);
     }
 
@@ -266,18 +155,6 @@ mod tests {
                 if stage == "connect to http://127.0.0.1:9"),
             "{e:?}"
         );
-        assert_eq!(e.into_app().exit_code(), 1);
-    }
-
-    #[test]
-    fn estop_fires_at_its_time_and_stops_waiting() {
-        let mut r = FaultySim::new(SimBaxter::new(SimConfig::default()).unwrap());
-        r.estop_at_s = Some(0.5);
-        r.enable().unwrap();
-        r.wait(0.3).unwrap();
-        assert_eq!(r.wait(0.3).unwrap_err(), RobotError::EStop);
-        assert!((r.time_s() - 0.5).abs() < 2e-3, "{}", r.time_s());
-        assert!(r.sim.is_estopped());
-        assert_eq!(r.wait(0.1).unwrap_err(), RobotError::EStop);
+        assert_eq!(super::super::app_error(e).exit_code(), 1);
     }
 }

@@ -5,10 +5,7 @@
 //! - `{"position": [x, y, z], "quaternion_xyzw": [x, y, z, w]}` (m; a unit quaternion to 1e-3,
 //!   renormalised).
 
-use nalgebra::{
-    Isometry3, Matrix3, Matrix4, Point3, Quaternion, Rotation3, Translation3, UnitQuaternion,
-    Vector3,
-};
+use nalgebra::{Isometry3, Matrix3, Matrix4, Quaternion, Rotation3, Translation3, UnitQuaternion};
 use serde::Deserialize;
 
 /// A 4x4 matrix written flat (16 numbers, row-major) or as 4 rows of 4.
@@ -125,18 +122,10 @@ pub fn parse_pose_json(text: &str) -> Result<Isometry3<f64>, String> {
     }
 }
 
-/// The pose of a cube mesh's frame O from a located cube: the centre of the mesh's bounding
-/// box `p_OCentre` goes to the located centre `p_BCube`, rotated by `yaw` (rad) about base z.
-pub fn cube_pose(p_BCube: &Point3<f64>, yaw: f64, p_OCentre: &Point3<f64>) -> Isometry3<f64> {
-    Isometry3::from_parts(
-        Translation3::from(p_BCube.coords),
-        UnitQuaternion::from_axis_angle(&Vector3::z_axis(), yaw),
-    ) * Translation3::from(-p_OCentre.coords)
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;
+    use nalgebra::Vector3;
 
     #[test]
     fn flat_and_nested_matrices_agree() {
@@ -179,18 +168,5 @@ mod tests {
                 .unwrap_err()
                 .contains("not a pose")
         );
-    }
-
-    #[test]
-    fn cube_pose_puts_the_mesh_centre_on_the_cube() {
-        let X = cube_pose(
-            &Point3::new(0.6, 0.1, -0.175),
-            0.3,
-            &Point3::new(0.0, 0.0, 0.025),
-        );
-        let p = X * Point3::new(0.0, 0.0, 0.025);
-        assert!((p - Point3::new(0.6, 0.1, -0.175)).norm() < 1e-12);
-        let bottom = X * Point3::new(0.0, 0.0, 0.0);
-        assert!((bottom.z + 0.2).abs() < 1e-12);
     }
 }

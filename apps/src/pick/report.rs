@@ -3,10 +3,10 @@
 use nalgebra::Isometry3;
 use serde::Serialize;
 
-use super::error::Rejection;
-use super::execute::ExecutionLog;
-use super::grasps::GraspSpec;
 use crate::cli::json::rows4;
+use baxter_pick::ExecutionLog;
+use baxter_pick::PickGrasp;
+use baxter_pick::Rejection;
 
 /// The grasp that completed.
 #[derive(Debug, Clone, Serialize)]
@@ -16,8 +16,8 @@ pub struct ChosenJson {
     pub index: usize,
     /// Pose of G in O, 4x4 row-major (rows).
     pub X_OG: [[f64; 4]; 4],
-    /// The executed gripper pose in base, 4x4 row-major (rows).
-    pub X_BG: [[f64; 4]; 4],
+    /// The executed endpoint pose `X_BE` in base (E: the pads' centre), 4x4 row-major (rows).
+    pub X_BE: [[f64; 4]; 4],
     /// Contact distance (m), if known.
     pub width: Option<f64>,
     /// Planner score, if known.
@@ -51,8 +51,8 @@ pub struct WaypointJson {
     pub grasp: usize,
     /// Measured joints `[s0, s1, e0, e1, w0, w1, w2]` (rad).
     pub joints: Vec<f64>,
-    /// Gripper pose in base from FK, 4x4 row-major (rows).
-    pub X_BG: [[f64; 4]; 4],
+    /// The endpoint pose `X_BE` in base from FK, 4x4 row-major (rows).
+    pub X_BE: [[f64; 4]; 4],
     /// Robot clock (s).
     pub t_s: f64,
 }
@@ -139,14 +139,14 @@ pub fn rejected_json(index: usize, r: &Rejection) -> RejectedJson {
 
 impl ExecutionJson {
     /// The log as JSON.
-    pub fn of(log: &ExecutionLog, grasps: &[GraspSpec]) -> Self {
+    pub fn of(log: &ExecutionLog, grasps: &[PickGrasp]) -> Self {
         Self {
-            chosen_grasp: log.chosen.and_then(|(i, flipped, X_BG)| {
+            chosen_grasp: log.chosen.and_then(|(i, flipped, X_BE)| {
                 let g = grasps.get(i)?;
                 Some(ChosenJson {
                     index: i,
                     X_OG: rows4(&g.X_OG),
-                    X_BG: rows4(&X_BG),
+                    X_BE: rows4(&X_BE),
                     width: g.width,
                     score: g.score,
                     flipped,
@@ -166,7 +166,7 @@ impl ExecutionJson {
                     attempt: w.attempt,
                     grasp: w.grasp,
                     joints: w.joints.clone(),
-                    X_BG: rows4(&w.X_BG),
+                    X_BE: rows4(&w.X_BE),
                     t_s: w.t_s,
                 })
                 .collect(),

@@ -7,7 +7,7 @@ use std::fmt::Write as _;
 use baxter_driver::Chain;
 use nalgebra::{Isometry3, Point3};
 
-use super::execute::ExecutionLog;
+use baxter_pick::ExecutionLog;
 
 const W: f64 = 480.0;
 const H: f64 = 420.0;
@@ -51,7 +51,7 @@ impl PathPicture {
         for w in &log.waypoints {
             self.waypoints.push((
                 format!("{label}: {}", w.name),
-                Point3::from(w.X_BG.translation.vector),
+                Point3::from(w.X_BE.translation.vector),
             ));
             if w.name == "grasp" || w.name == "place" {
                 self.skeletons.push(skeleton(chain, &w.joints));

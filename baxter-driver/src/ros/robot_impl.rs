@@ -2,7 +2,7 @@
 
 use std::time::{Duration, Instant};
 
-use nalgebra::DVector;
+use nalgebra::{DVector, Isometry3};
 
 use super::RosBaxter;
 use super::convert::{gripper_state_from_msg, image_from_msg, joint_command_msg};
@@ -231,5 +231,15 @@ impl Robot for RosBaxter {
         })?;
         let stamp = t.saturating_duration_since(self.start).as_secs_f64();
         image_from_msg(&self.model, arm, &m, &info, stamp, q.positions.as_slice())
+    }
+
+    /// `/tf` through [`RosBaxter::lookup_transform`].
+    fn lookup_transform(
+        &mut self,
+        target: &str,
+        source: &str,
+        timeout_s: f64,
+    ) -> Result<Isometry3<f64>, RobotError> {
+        RosBaxter::lookup_transform(self, target, source, timeout_s)
     }
 }

@@ -378,9 +378,9 @@ impl Node {
     }
 
     fn endpoint(&self, arm: Arm) -> bcm::EndpointState {
-        let X_BG = self.sim.gripper_pose(arm);
-        let t = X_BG.translation.vector;
-        let r = X_BG.rotation;
+        let X_BE = self.sim.gripper_pose(arm);
+        let t = X_BE.translation.vector;
+        let r = X_BE.rotation;
         bcm::EndpointState {
             header: std_msgs::Header {
                 seq: self.seq,
