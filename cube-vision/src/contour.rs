@@ -72,53 +72,6 @@ pub fn trace_outer(mask: &[bool], w: usize, h: usize) -> Vec<(i32, i32)> {
     chain
 }
 
-/// Sub-pixel boundary points of a blob: for every boundary pixel `c` (inside) and each of its
-/// 4-neighbours `q` outside the blob, the point on `c -> q` where the score crosses `level`
-/// by linear interpolation. Coordinates are in the region's pixels.
-pub fn subpixel_boundary(
-    chain: &[(i32, i32)],
-    mask: &[bool],
-    score: &[u8],
-    w: usize,
-    h: usize,
-    level: f64,
-) -> Vec<Point2<f64>> {
-    let mut seen = vec![0u8; w * h];
-    let mut out = Vec::with_capacity(chain.len() * 2);
-    let lv = level;
-    for &(x, y) in chain {
-        let i = y as usize * w + x as usize;
-        for (k, (dx, dy)) in [(1i32, 0i32), (-1, 0), (0, 1), (0, -1)]
-            .into_iter()
-            .enumerate()
-        {
-            if seen[i] & (1 << k) != 0 {
-                continue;
-            }
-            seen[i] |= 1 << k;
-            let (qx, qy) = (x + dx, y + dy);
-            if qx < 0 || qy < 0 || qx as usize >= w || qy as usize >= h {
-                continue;
-            }
-            let j = qy as usize * w + qx as usize;
-            if mask[j] {
-                continue;
-            }
-            let (sc, sq) = (f64::from(score[i]), f64::from(score[j]));
-            let f = if sc > sq {
-                ((sc - lv) / (sc - sq)).clamp(0.0, 1.0)
-            } else {
-                0.5
-            };
-            out.push(Point2::new(
-                f64::from(x) + f * f64::from(dx),
-                f64::from(y) + f * f64::from(dy),
-            ));
-        }
-    }
-    out
-}
-
 /// The colour direction of a blob: the mean colour of its interior pixels (those whose four
 /// neighbours are in the blob too), scaled to unit length; the mean of all its pixels when it has
 /// no interior. Every face of a uniformly coloured cube, however it is lit, has this direction.
@@ -169,8 +122,8 @@ pub(crate) fn blob_colour_direction(
 /// Coverage comes from unmixing each pixel of the profile `c - 3 .. c + 3` as
 /// `a * face + b * background`, the background being the colour 2 (else 3) pixels outside:
 /// `1 - b` is linear in how much of the pixel the blob covers, whatever the brightness of the
-/// face (or faces) next to the edge. Saturation, cut at one level (as [`subpixel_boundary`]
-/// does), is not: a mixed pixel's saturation reaches half the face's only where the face covers
+/// face (or faces) next to the edge. Saturation cut at one level (what this
+/// replaced) is not: a mixed pixel's saturation reaches half the face's only where the face covers
 /// `T / (V_face + T)` of it (`T` the grey background's value), so edges along faces darker
 /// than the table move inwards and along brighter ones outwards, by up to about half a pixel
 /// under a directional light, which turns the fitted outline. A level taken from the face
