@@ -93,6 +93,19 @@ pub enum PickError {
     Sim(#[from] SimError),
 }
 
+impl PickError {
+    /// A driver error before anything moved (connecting, enabling, reading the robot):
+    /// [`PickError::Robot`] at `stage`, attempt 0, with nothing to stop.
+    pub fn before_motion(stage: impl Into<String>, source: RobotError) -> Self {
+        PickError::Robot {
+            stage: stage.into(),
+            attempt: 0,
+            source,
+            stop: "nothing was moving".into(),
+        }
+    }
+}
+
 /// Why one grasp was not executed, or why its execution was abandoned.
 #[derive(Debug, Clone, PartialEq)]
 #[non_exhaustive]
@@ -243,6 +256,16 @@ pub fn summarize(rejected: &[(usize, Rejection)]) -> String {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn a_driver_error_before_motion_says_nothing_was_moving() {
+        let e = PickError::before_motion("enable", RobotError::EStop);
+        assert_eq!(
+            e.to_string(),
+            "robot error during `enable` (attempt 0): robot is e-stopped; expected a reset \
+             before commanding; the arm was stopped (nothing was moving)"
+        );
+    }
 
     #[test]
     fn a_missing_tf_frame_names_the_frame() {

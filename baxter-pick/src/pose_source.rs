@@ -142,11 +142,8 @@ impl ObjectPoseSource for HandCamera {
         let robot = robot.ok_or(PickError::NeedsRobot {
             source_kind: "the hand camera",
         })?;
-        let img = robot.camera_image(self.arm).map_err(|e| PickError::Robot {
-            stage: format!("read an image from {}", self.camera_name),
-            attempt: 0,
-            source: e,
-            stop: "nothing was moving".into(),
+        let img = robot.camera_image(self.arm).map_err(|e| {
+            PickError::before_motion(format!("read an image from {}", self.camera_name), e)
         })?;
         let (image, camera) = vision_input(&img)?;
         CubeInImage {
@@ -188,12 +185,10 @@ impl ObjectPoseSource for TfFrame {
             }
             Err(RobotError::InvalidCommand(m)) => return Err(PickError::BadParameter(m)),
             Err(e) => {
-                return Err(PickError::Robot {
-                    stage: format!("read /tf frame `{}`", self.frame),
-                    attempt: 0,
-                    source: e,
-                    stop: "nothing was moving".into(),
-                });
+                return Err(PickError::before_motion(
+                    format!("read /tf frame `{}`", self.frame),
+                    e,
+                ));
             }
         };
         Ok(LocatedObject {

@@ -71,12 +71,7 @@ impl ArmScene {
             .with_obstacle(table_obstacle(setup.table_z));
         let q_other: Vec<f64> = robot
             .joint_state(setup.arm.other())
-            .map_err(|e| PickError::Robot {
-                stage: "read the other arm".into(),
-                attempt: 0,
-                source: e,
-                stop: "nothing was moving".into(),
-            })?
+            .map_err(|e| PickError::before_motion("read the other arm", e))?
             .positions
             .iter()
             .copied()

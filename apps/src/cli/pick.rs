@@ -397,12 +397,8 @@ pub fn sim_with_object(
         ..SimConfig::default()
     })?;
     let id = sim.add_object(sim_object(name, mesh, X_BO, 4000, seed))?;
-    sim.enable().map_err(|e| PickError::Robot {
-        stage: "enable".into(),
-        attempt: 0,
-        source: e,
-        stop: "nothing was moving".into(),
-    })?;
+    sim.enable()
+        .map_err(|e| PickError::before_motion("enable", e))?;
     Ok((sim, id))
 }
 

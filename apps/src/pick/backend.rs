@@ -82,18 +82,14 @@ pub fn connect_ros(c: &RosConnect) -> Result<baxter_driver::ros::RosBaxter, Pick
     if let Some(v) = c.connection_timeout_s {
         o.connection_timeout_s = v;
     }
-    let idle = |stage: &str, source: RobotError| PickError::Robot {
-        stage: stage.into(),
-        attempt: 0,
-        source,
-        stop: "nothing was moving".into(),
-    };
     let master = o.master_uri.clone();
     let mut robot = RosBaxter::connect(o).map_err(|e| match e {
         RobotError::InvalidCommand(m) => PickError::BadParameter(format!("ROS connection: {m}")),
-        e => idle(&format!("connect to {master}"), e),
+        e => PickError::before_motion(format!("connect to {master}"), e),
     })?;
-    robot.enable().map_err(|e| idle("enable", e))?;
+    robot
+        .enable()
+        .map_err(|e| PickError::before_motion("enable", e))?;
     Ok(robot)
 }
 
