@@ -61,6 +61,7 @@ pub mod robot;
 #[cfg(feature = "ros")]
 pub mod ros;
 pub mod sim;
+pub mod topics;
 pub mod trajectory;
 pub mod urdf_model;
 

@@ -318,7 +318,7 @@ fn pose_source(args: &Args) -> Result<(Box<dyn ObjectPoseSource>, &'static str, 
     }
     // The argument group leaves --cube-from-camera; its name is the ROS topic.
     let arm: Arm = args.arm.into();
-    let topic = format!("/cameras/{}_hand_camera/image", arm.name());
+    let topic = baxter_driver::topics::camera_image(arm);
     let source = HandCamera {
         arm,
         config: locate_config(args),

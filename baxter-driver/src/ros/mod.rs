@@ -44,7 +44,8 @@ mod robot_impl;
 mod sim_node;
 mod stream;
 pub mod tf;
-pub mod topics;
+/// Baxter's topic names, also without the `ros` feature as [`crate::topics`].
+pub use crate::topics;
 
 pub use baxter::RosBaxter;
 pub use options::{GripperConfig, RosOptions, go_args};

@@ -1,4 +1,5 @@
-//! Baxter's topic names (per arm where the robot has one per arm).
+//! Baxter's topic names (per arm where the robot has one per arm): plain strings, available
+//! without the `ros` feature so that code naming a topic in a message needs no ROS build.
 
 use crate::description::Arm;
 
