@@ -20,7 +20,8 @@ impl Robot for RosBaxter {
     }
 
     /// Publishes `set_super_enable` true every 50 ms until `/robot/state` says enabled
-    /// (at most [`RosOptions::enable_timeout_s`]); a stopped robot is [`RobotError::EStop`].
+    /// (at most [`RosOptions::enable_timeout_s`](super::RosOptions::enable_timeout_s)); a
+    /// stopped robot is [`RobotError::EStop`].
     fn enable(&mut self) -> Result<(), RobotError> {
         self.poll("the robot to enable", self.options.enable_timeout_s, |r| {
             let a = r.assembly()?;
@@ -55,7 +56,7 @@ impl Robot for RosBaxter {
     }
 
     /// The latest joint states; [`RobotError::LostConnection`] when they are older than
-    /// [`RosOptions::connection_timeout_s`].
+    /// [`RosOptions::connection_timeout_s`](super::RosOptions::connection_timeout_s).
     fn joint_state(&mut self, arm: Arm) -> Result<JointState, RobotError> {
         self.link()?;
         let s = lock(&self.shared);
@@ -97,7 +98,8 @@ impl Robot for RosBaxter {
 
     /// Checks `q` (finite, within limits), the robot state and the joint states' age before
     /// anything is published; then publishes `q` once, and the streamer holds it (from
-    /// [`RosOptions::hold_after_s`] on, at the stream rate) until the next command.
+    /// [`RosOptions::hold_after_s`](super::RosOptions::hold_after_s) on, at the stream rate)
+    /// until the next command.
     fn command_joint_positions(&mut self, arm: Arm, q: &[f64]) -> Result<(), RobotError> {
         self.take_fault()?;
         check_command(&self.model, arm, q)?;
