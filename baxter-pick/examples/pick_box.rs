@@ -32,7 +32,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         reach_check: true,
     };
     let outcome = pick(&mut sim, &mesh, &located.X_BO, &setup, &source)?;
-    if let Some(note) = outcome.plan.as_ref().and_then(|p| p.reach_note.as_ref()) {
+    if let Some(note) = &outcome.reach_note {
         println!("{note}");
     }
     let run = outcome.run.ok_or("no grasp planned")?;

@@ -3,7 +3,7 @@
 use std::time::Instant;
 
 use baxter_driver::{Arm, Robot};
-use grasp_planner::PlanConfig;
+use grasp_planner::{PlanConfig, PlanResult};
 use mesh_sampling::MeshSurface;
 use nalgebra::{Isometry3, Vector3};
 
@@ -115,7 +115,9 @@ pub enum GraspSource {
 #[derive(Debug, Clone)]
 pub struct PickOutcome {
     /// The planning run, for [`GraspSource::Plan`].
-    pub plan: Option<PickPlan>,
+    pub plan: Option<PlanResult>,
+    /// What the reach check did, for [`GraspSource::Plan`] with `reach_check`.
+    pub reach_note: Option<String>,
     /// The grasps tried in order (planned or given).
     pub grasps: Vec<PickGrasp>,
     /// The execution; `None` when planning found no grasp, so nothing was tried.
@@ -178,15 +180,18 @@ pub fn pick(
     grasps: &GraspSource,
 ) -> Result<PickOutcome, PickError> {
     let t = Instant::now();
-    let (plan, grasps) = match grasps {
-        GraspSource::Given(g) => (None, g.clone()),
+    let (plan, reach_note, grasps) = match grasps {
+        GraspSource::Given(g) => (None, None, g.clone()),
         GraspSource::Plan {
             config,
             reach_check,
         } => {
-            let p = plan_grasps(mesh, config, setup, X_BO, Some(&mut *robot), *reach_check)?;
-            let g = p.grasps.clone();
-            (Some(p), g)
+            let PickPlan {
+                result,
+                grasps,
+                reach_note,
+            } = plan_grasps(mesh, config, setup, X_BO, Some(&mut *robot), *reach_check)?;
+            (Some(result), reach_note, grasps)
         }
     };
     let plan_time_s = t.elapsed().as_secs_f64();
@@ -198,6 +203,7 @@ pub fn pick(
     };
     Ok(PickOutcome {
         plan,
+        reach_note,
         grasps,
         run,
         plan_time_s,

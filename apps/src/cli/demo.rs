@@ -529,8 +529,8 @@ fn pick_object(
     let plan = outcome
         .plan
         .ok_or_else(|| AppError::Failure("planned grasps carry their plan".into()))?;
-    let mut plan_detail = stop_message(&plan.result, cfg);
-    if let Some(note) = &plan.reach_note {
+    let mut plan_detail = stop_message(&plan, cfg);
+    if let Some(note) = &outcome.reach_note {
         plan_detail = format!("{plan_detail}; {note}");
     }
     let grasps = outcome.grasps;
@@ -567,7 +567,7 @@ fn pick_object(
         error: result.as_ref().err().map(ToString::to_string),
     };
     Ok(Picked {
-        plan: plan.result,
+        plan,
         plan_ms: outcome.plan_time_s * 1e3,
         plan_detail,
         pick_ms: outcome.execute_time_s * 1e3,

@@ -607,22 +607,26 @@ pub fn run(args: Args) -> Result<(), AppError> {
     let setup = setup(&args, table_z)?;
     let inputs_ms = t0.elapsed().as_secs_f64() * 1e3;
 
-    let (grasps, grasps_source, plan_cfg) = match &args.grasps {
+    let (grasps, grasps_source) = match &args.grasps {
         Some(p) => {
             let text = read(p, "grasps file")?;
             let g = parse_grasps_json(&text).map_err(|reason| {
                 AppError::BadInput(format!("grasps {}: {reason}", p.display()))
             })?;
-            (GraspSource::Given(g), "file", None)
+            (GraspSource::Given(g), "file")
         }
         None => {
             let (cfg, _) = config(&args.model, &args.planner, args.metric, Defaults::Physical)?;
             let source = GraspSource::Plan {
-                config: Box::new(cfg.clone()),
+                config: Box::new(cfg),
                 reach_check: !args.no_reach_check,
             };
-            (source, "planned", Some(cfg))
+            (source, "planned")
         }
+    };
+    let plan_cfg = match &grasps {
+        GraspSource::Plan { config, .. } => Some(config.as_ref()),
+        GraspSource::Given(_) => None,
     };
 
     // Over ROS the reach check sees the real robot's other arm.
@@ -635,10 +639,10 @@ pub fn run(args: Args) -> Result<(), AppError> {
         Some(robot) => run_on_robot(robot, &args, &mesh, &setup, &X_BO, &grasps)?,
         None => run_on_sim(&args, &name, &mesh, X_BO, &setup, &grasps)?,
     };
-    let plan_message = match (&outcome.plan, &plan_cfg) {
-        (Some(p), Some(cfg)) => {
-            let msg = stop_message(&p.result, cfg);
-            Some(match &p.reach_note {
+    let plan_message = match (&outcome.plan, plan_cfg) {
+        (Some(result), Some(cfg)) => {
+            let msg = stop_message(result, cfg);
+            Some(match &outcome.reach_note {
                 Some(note) => format!("{msg}; {note}"),
                 None => msg,
             })
@@ -658,7 +662,7 @@ pub fn run(args: Args) -> Result<(), AppError> {
 
     let Some(run) = outcome.run else {
         // Planning found nothing, so nothing was tried: the report still goes out, with why.
-        let (Some(p), Some(cfg)) = (&outcome.plan, &plan_cfg) else {
+        let (Some(result), Some(cfg)) = (&outcome.plan, plan_cfg) else {
             return Err(AppError::Failure(
                 "baxter-pick returned no run for given grasps".into(),
             ));
@@ -666,7 +670,7 @@ pub fn run(args: Args) -> Result<(), AppError> {
         let msg = plan_message.clone().unwrap_or_default();
         let error = PickError::NoGrasps {
             object: args.model.mesh.display().to_string(),
-            reason: format!("{msg}; {}", no_grasp_hint(&p.result, cfg, &mesh)),
+            reason: format!("{msg}; {}", no_grasp_hint(result, cfg, &mesh)),
         };
         args.output.write_json(&PickJson {
             backend: args.backend.name(),
