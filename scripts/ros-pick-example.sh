@@ -24,9 +24,12 @@ cleanup() {
 trap cleanup EXIT
 
 .ci/ros.sh --install-only >/dev/null
-# With the tests' profile, build what `cargo test` builds (same features), so nothing recompiles.
-case "$PROFILE" in test) TARGETS=(--bins --tests) ;; *) TARGETS=(--bins) ;; esac
-cargo build --profile "$PROFILE" --locked -p baxter-grasp --features ros "${TARGETS[@]}"
+# With the tests' profile, build what CI's `cargo test` built (same packages and features, see
+# .ci/features), so nothing recompiles.
+case "$PROFILE" in
+    test) source .ci/features; cargo build --profile test --locked --workspace --features "$CI_FEATURES" --bins --tests ;;
+    *) cargo build --profile "$PROFILE" --locked -p baxter-grasp --features ros --bins ;;
+esac
 
 # A master of our own (port $PORT, not the default 11311, so a running roscore is left alone).
 export ROS_MASTER_URI="http://127.0.0.1:$PORT" ROS_IP=127.0.0.1 ROS_HOME="$WORK"
