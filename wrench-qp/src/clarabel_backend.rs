@@ -129,7 +129,9 @@ impl<'p> ClarabelSolver<'p> {
         );
         match sol.status {
             SolverStatus::Solved | SolverStatus::AlmostSolved => {
-                Ok(Outcome::Solved(self.solution(&sol.x, &sol.s, w)))
+                let mut solution = self.solution(&sol.x, &sol.s, w);
+                solution.reduced_accuracy = reduced;
+                Ok(Outcome::Solved(solution))
             }
             SolverStatus::PrimalInfeasible | SolverStatus::AlmostPrimalInfeasible => {
                 let mut y = Vector6::from_column_slice(&sol.z[..6]);
@@ -347,5 +349,6 @@ fn circular_solution(grasp: &GraspMap, x: &[f64], s: &[f64], w: &Vector6<f64>) -
         residual: (wrench - w).norm(),
         max_violation,
         active,
+        reduced_accuracy: false,
     }
 }

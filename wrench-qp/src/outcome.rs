@@ -50,6 +50,11 @@ pub struct Solution {
     pub max_violation: f64,
     /// The inequalities that hold with equality at the solution.
     pub active: Vec<Constraint>,
+    /// Whether the solver stopped at reduced accuracy (Clarabel's `AlmostSolved`: its
+    /// iteration limit or a stall hit before the requested tolerances, but within Clarabel's
+    /// looser "reduced" ones). `residual` and `max_violation` say how far off it is. The
+    /// dedicated solver is exact to rounding and always reports `false`.
+    pub reduced_accuracy: bool,
 }
 
 /// How infeasibility was proven.

@@ -442,6 +442,7 @@ impl Problem {
             torsions,
             normal_forces,
             active,
+            reduced_accuracy: false,
         }
     }
 }

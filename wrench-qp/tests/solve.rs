@@ -340,3 +340,49 @@ fn regression_two_contacts_k4_torsion() {
         assert_eq!(d.is_feasible(), c.is_feasible(), "{fit:?}: {d:?} vs {c:?}");
     }
 }
+
+#[test]
+fn an_iteration_limit_within_clarabels_reduced_tolerances_is_flagged_not_hidden() {
+    // Clarabel stops at its iteration limit with `AlmostSolved` when its looser "reduced"
+    // tolerances hold: the answer is usable but not at the requested accuracy, and the
+    // solution must say so. Some limit between 1 and 40 iterations lands there on this problem.
+    let p = antipodal(0.5, 0.1);
+    let w = Vector6::new(0.3, -0.2, 2.0, 0.01, 0.02, -0.01);
+    let exact = p.solve(&w).unwrap().solution().cloned().unwrap();
+    assert!(!exact.reduced_accuracy);
+    let full = ClarabelSolver::new(&p, FrictionCone::Pyramid)
+        .solve(&w)
+        .unwrap()
+        .solution()
+        .cloned()
+        .unwrap();
+    assert!(!full.reduced_accuracy);
+    let mut flagged = 0;
+    for max_iter in 1..=40 {
+        let limited = ClarabelSolver::new(&p, FrictionCone::Pyramid).with_tolerance(Tolerance {
+            max_iter,
+            ..Tolerance::DEFAULT
+        });
+        match limited.solve(&w) {
+            Ok(Outcome::Solved(s)) if s.reduced_accuracy => {
+                flagged += 1;
+                // Reduced, yet near the exact minimum: not a wrong answer passed as right.
+                assert!(
+                    (s.objective - exact.objective).abs() < 1e-2 * exact.objective,
+                    "{max_iter}: {} vs {}",
+                    s.objective,
+                    exact.objective
+                );
+            }
+            Ok(Outcome::Solved(s)) => {
+                assert!((s.objective - exact.objective).abs() < 1e-6 * exact.objective);
+            }
+            Ok(Outcome::Infeasible(i)) => panic!("{max_iter}: feasible wrench reported {i:?}"),
+            Err(QpError::Numerical { reason }) => {
+                assert!(reason.contains("MaxIterations"), "{max_iter}: {reason}");
+            }
+            Err(e) => panic!("{max_iter}: {e}"),
+        }
+    }
+    assert!(flagged > 0, "no iteration limit gave AlmostSolved");
+}
