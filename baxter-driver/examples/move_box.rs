@@ -1,6 +1,6 @@
 //! Picks a 5 cm box off the table with the simulated Baxter and puts it down 10 cm away.
 //!
-//! `cargo run -p baxter-driver --example pick_box`
+//! `cargo run -p baxter-driver --example move_box`
 
 #![allow(non_snake_case)]
 
