@@ -24,6 +24,26 @@ pub trait GraspMetric {
         true
     }
 
+    /// `score` as "goodness", where higher is better for every metric: the score itself, or
+    /// its negation for a lower-is-better metric; `-inf` for a non-finite score (a failed or
+    /// infinite score ranks last).
+    ///
+    /// ```
+    /// use grasp_metrics::{GraspMetric, Metric};
+    /// assert_eq!(Metric::MinFriction.goodness(0.3), -0.3);
+    /// assert_eq!(Metric::MinFriction.goodness(f64::INFINITY), f64::NEG_INFINITY);
+    /// assert_eq!(Metric::ExactEpsilon.goodness(0.2), 0.2);
+    /// ```
+    fn goodness(&self, score: f64) -> f64 {
+        if !score.is_finite() {
+            f64::NEG_INFINITY
+        } else if self.higher_is_better() {
+            score
+        } else {
+            -score
+        }
+    }
+
     /// Scores `grasp`; `surface` is needed by metrics that perturb contacts.
     ///
     /// # Errors
@@ -176,5 +196,27 @@ impl GraspMetric for Metric {
                 robust_force_closure(grasp, surface, p)?.score
             }
         })
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn goodness_is_higher_for_better_grasps_under_every_metric() {
+        for name in Metric::NAMES {
+            let m = Metric::from_name(name).unwrap();
+            let (worse, better) = if m.higher_is_better() {
+                (0.2, 0.7)
+            } else {
+                (0.7, 0.2)
+            };
+            assert!(m.goodness(better) > m.goodness(worse), "{name}");
+            assert_eq!(m.goodness(f64::NAN), f64::NEG_INFINITY, "{name}");
+            assert_eq!(m.goodness(f64::INFINITY), f64::NEG_INFINITY, "{name}");
+        }
+        assert_eq!(Metric::MinFriction.goodness(0.25), -0.25);
+        assert_eq!(Metric::ExactEpsilon.goodness(0.25), 0.25);
     }
 }

@@ -13,6 +13,16 @@ pub enum PointSource {
     Surface,
 }
 
+impl PointSource {
+    /// A stable kebab-case name (for reports): `vertices` or `surface`.
+    pub fn name(self) -> &'static str {
+        match self {
+            PointSource::Vertices => "vertices",
+            PointSource::Surface => "surface",
+        }
+    }
+}
+
 /// How candidate contact pairs are drawn.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum Sampler {
@@ -20,6 +30,16 @@ pub enum Sampler {
     Pairs,
     /// mesh-sampling's antipodal sampler (rays inside the friction cone).
     Antipodal,
+}
+
+impl Sampler {
+    /// A stable kebab-case name (for reports): `pairs` or `antipodal`.
+    pub fn name(self) -> &'static str {
+        match self {
+            Sampler::Pairs => "pairs",
+            Sampler::Antipodal => "antipodal",
+        }
+    }
 }
 
 /// Which collision check decides feasibility.
@@ -32,6 +52,16 @@ pub enum CollisionCheck {
     Swept,
 }
 
+impl CollisionCheck {
+    /// A stable kebab-case name (for reports): `segments` or `swept`.
+    pub fn name(self) -> &'static str {
+        match self {
+            CollisionCheck::Segments => "segments",
+            CollisionCheck::Swept => "swept",
+        }
+    }
+}
+
 /// The characteristic length rho of the wrench space (torques divided by rho).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub enum RhoChoice {
@@ -39,6 +69,16 @@ pub enum RhoChoice {
     Auto,
     /// An explicit value (m).
     Value(f64),
+}
+
+impl RhoChoice {
+    /// How rho was chosen, for reports: `auto` or `given`.
+    pub fn mode(self) -> &'static str {
+        match self {
+            RhoChoice::Auto => "auto",
+            RhoChoice::Value(_) => "given",
+        }
+    }
 }
 
 /// How far down the ranked candidates a round collision-checks.
@@ -52,6 +92,16 @@ pub enum CheckDepth {
     /// scored pool is exhausted; only then resample. Same grasps as `Top` whenever `Top`
     /// finds N, never fewer.
     UntilTop,
+}
+
+impl CheckDepth {
+    /// A stable kebab-case name (for reports): `top` or `until-top`.
+    pub fn name(self) -> &'static str {
+        match self {
+            CheckDepth::Top => "top",
+            CheckDepth::UntilTop => "until-top",
+        }
+    }
 }
 
 /// Every parameter of a planning run. Start from [`PlanConfig::course`] and change fields.

@@ -2,7 +2,7 @@
 
 use friction_cone::ModelError;
 use gripper_collision::GripperCollisionError;
-use mesh_sampling::SampleError;
+use mesh_sampling::{QueryError, SampleError};
 
 /// A configuration the planner refuses, or an input the crates below it refuse. Messages name
 /// the [`crate::PlanConfig`] field (or the [`crate::Reach`] option) and what was expected;
@@ -87,6 +87,14 @@ pub enum PlanError {
     /// The orientations (roll angles about the grasp axis) were refused by the collision checks.
     #[error("orientations: {0}")]
     Orientations(#[source] GripperCollisionError),
+    /// A given contact point could not be projected onto the mesh (it is not finite).
+    #[error("contact {contact}: {source}")]
+    Projection {
+        /// Which contact of the pair (0 or 1).
+        contact: usize,
+        /// mesh-sampling's reason.
+        source: QueryError,
+    },
 }
 
 impl PlanError {

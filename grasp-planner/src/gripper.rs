@@ -2,7 +2,7 @@
 
 use gripper_collision::{GripperParams, ParallelGripper};
 
-use crate::PlanError;
+use crate::{PlanConfig, PlanError};
 
 /// Clearance (m) the fingers keep above the table by default: Baxter's stated repeatability
 /// (+-5 mm) covers it, so a grasp planned at this margin does not touch the table when executed.
@@ -91,6 +91,75 @@ pub fn gripper_with(
         })
 }
 
+/// Which defaults fill the height and clearance bounds a caller leaves out.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum BoundDefaults {
+    /// Contacts as low as the fingers reach ([`min_height_for`]) with the table cleared by
+    /// [`TABLE_CLEARANCE`].
+    Physical,
+    /// The course's: [`PlanConfig::course`]'s 0.03 m above the table, no table clearance.
+    Course,
+}
+
+/// The contact and table bounds of a run (m); `None` takes the fingers' or the
+/// [`BoundDefaults`]' value.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct Bounds {
+    /// Smallest contact distance; default the fingers' smallest opening.
+    pub min_width: Option<f64>,
+    /// Largest contact distance; default the fingers' largest opening.
+    pub max_width: Option<f64>,
+    /// Both contacts at least this far above the table.
+    pub min_height: Option<f64>,
+    /// How far the gripper stays above the table in the swept check.
+    pub table_clearance: Option<f64>,
+}
+
+impl PlanConfig {
+    /// Sets the gripper ([`gripper_with`] for fingers holding contacts `fingers.0..fingers.1`
+    /// apart, m), the width bounds, the table clearance and the height filter from `bounds`,
+    /// filling what it leaves out from `defaults`. Returns whether the gripper's opening range
+    /// had to be widened for the width bounds.
+    ///
+    /// ```
+    /// use grasp_planner::{BoundDefaults, Bounds, PlanConfig, robust_force_closure};
+    /// let mut cfg = PlanConfig::course(robust_force_closure());
+    /// let widened = cfg.fit_fingers((0.03, 0.075), Bounds::default(), BoundDefaults::Physical)?;
+    /// assert!(!widened);
+    /// assert_eq!((cfg.min_width, cfg.max_width, cfg.table_clearance), (0.03, 0.075, 0.005));
+    /// # Ok::<(), grasp_planner::PlanError>(())
+    /// ```
+    ///
+    /// # Errors
+    /// [`gripper_with`]'s, for width bounds that are not `0 <= min < max` or a gripper that
+    /// cannot be widened; `self` is then unchanged.
+    pub fn fit_fingers(
+        &mut self,
+        fingers: (f64, f64),
+        bounds: Bounds,
+        defaults: BoundDefaults,
+    ) -> Result<bool, PlanError> {
+        let (lo, hi) = fingers;
+        let min_width = bounds.min_width.unwrap_or(lo);
+        let max_width = bounds.max_width.unwrap_or(hi);
+        let (gripper, widened) = gripper_with(lo, hi, min_width, max_width)?;
+        let table_clearance = bounds.table_clearance.unwrap_or(match defaults {
+            BoundDefaults::Physical => TABLE_CLEARANCE,
+            BoundDefaults::Course => self.table_clearance,
+        });
+        let min_height = bounds.min_height.unwrap_or(match defaults {
+            BoundDefaults::Physical => min_height_for(&gripper, table_clearance),
+            BoundDefaults::Course => self.min_height,
+        });
+        self.min_width = min_width;
+        self.max_width = max_width;
+        self.min_height = min_height;
+        self.table_clearance = table_clearance;
+        self.gripper = gripper;
+        Ok(widened)
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -133,5 +202,52 @@ mod tests {
             Err(PlanError::InvalidWidths { .. })
         ));
         assert!(gripper_for(f64::NAN, 0.02).is_err());
+    }
+
+    #[test]
+    fn bounds_fill_from_the_fingers_and_the_defaults() {
+        let course = PlanConfig::course(crate::robust_force_closure());
+        let mut cfg = course.clone();
+        let widened = cfg
+            .fit_fingers((0.01, 0.04), Bounds::default(), BoundDefaults::Course)
+            .unwrap();
+        assert!(!widened);
+        assert_eq!(
+            (
+                cfg.min_width,
+                cfg.max_width,
+                cfg.min_height,
+                cfg.table_clearance
+            ),
+            (0.01, 0.04, 0.03, 0.0)
+        );
+        let mut cfg = course.clone();
+        let given = Bounds {
+            max_width: Some(0.09),
+            table_clearance: Some(0.01),
+            ..Bounds::default()
+        };
+        assert!(
+            cfg.fit_fingers((0.03, 0.075), given, BoundDefaults::Physical)
+                .unwrap()
+        );
+        assert_eq!((cfg.min_width, cfg.max_width), (0.03, 0.09));
+        assert_eq!(cfg.gripper.params().opening_max, 0.09);
+        // Baxter's fingertips sit at the contacts: the height filter is the clearance.
+        assert_eq!((cfg.table_clearance, cfg.min_height), (0.01, 0.01));
+        let mut cfg = course.clone();
+        let bad = Bounds {
+            min_width: Some(0.05),
+            max_width: Some(0.02),
+            ..Bounds::default()
+        };
+        assert!(matches!(
+            cfg.fit_fingers((0.01, 0.04), bad, BoundDefaults::Physical),
+            Err(PlanError::InvalidWidths { .. })
+        ));
+        assert_eq!(
+            (cfg.min_width, cfg.min_height),
+            (course.min_width, course.min_height)
+        );
     }
 }

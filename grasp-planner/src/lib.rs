@@ -8,6 +8,11 @@
 //! feasibility ([`plan_with`] and [`Reach`]): a grasp then counts only if the robot can execute
 //! one of its collision-free rolls.
 //!
+//! Around the planner: [`PlanResult::stop_message`] and [`PlanResult::no_grasp_reason`] say
+//! why a run stopped or found nothing; [`project_pair`] and [`score_pair`] score given contact
+//! pairs under many metrics ([`all_metrics`]); [`compare`] runs the course experiment (one plan
+//! per metric, every grasp under every metric, agreement on a common pool).
+//!
 //! Frames: O is the object's mesh frame (z up, the table at the mesh's lowest z), G the grasp
 //! frame of [`gripper_collision::ContactPair::frame_O`] (z the approach, y the closing axis, origin
 //! at the contacts' midpoint). Units are SI (m, rad, kg).
@@ -37,29 +42,41 @@
 //! ```
 
 mod collision;
+mod compare;
 mod config;
 mod error;
+mod evaluate;
 mod gripper;
 mod plan;
 mod progress;
 mod reach;
+mod report;
 mod result;
 mod sampling;
 mod score;
 mod seed;
 
 pub use collision::{check, checks, collision_free_rolls};
+pub use compare::{
+    Agreement, Comparison, MetricRun, agreement, compare, overlap_matrix, scorers, top_indices,
+};
 pub use config::{
     CheckDepth, CollisionCheck, PlanConfig, PointSource, RhoChoice, Sampler, robust_force_closure,
 };
 pub use error::PlanError;
-pub use gripper::{TABLE_CLEARANCE, gripper_for, gripper_with, min_height_for};
+pub use evaluate::{MetricScore, PairScores, ProjectedPair, all_metrics, project_pair, score_pair};
+pub use gripper::{
+    BoundDefaults, Bounds, TABLE_CLEARANCE, gripper_for, gripper_with, min_height_for,
+};
 pub use plan::{plan, plan_with};
 pub use progress::{NoProgress, Progress};
 pub use reach::{Reach, RollFilter};
+pub use report::NoGraspReason;
 pub use result::{PlanCounts, PlanResult, PlanStop, PlanTiming, PlannedGrasp, Roll};
 pub use sampling::{draw_round, sample_points};
-pub use score::{COURSE_GRAVITY, Scorer, contact_model, normalize, with_seed, wrench_space};
+pub use score::{
+    COURSE_GRAVITY, Scorer, contact_model, normalization_rule, normalize, with_seed, wrench_space,
+};
 pub use seed::sub_seed;
 
 #[cfg(doctest)]

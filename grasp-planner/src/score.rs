@@ -111,6 +111,20 @@ pub fn normalize(score: f64, best: f64, higher_is_better: bool) -> f64 {
     }
 }
 
+/// How [`normalize`] turns a score into a normalised one, in words (for reports).
+///
+/// ```
+/// use grasp_planner::normalization_rule;
+/// assert_eq!(normalization_rule(true), "score / best score among all scored candidates");
+/// ```
+pub fn normalization_rule(higher_is_better: bool) -> &'static str {
+    if higher_is_better {
+        "score / best score among all scored candidates"
+    } else {
+        "best score / score among all scored candidates (lower is better)"
+    }
+}
+
 /// The wrench space of `mesh` for a rho choice: torques about the centre of mass `p_OM` of the
 /// mesh's mass properties (frame O).
 ///

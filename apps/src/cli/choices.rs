@@ -46,11 +46,6 @@ impl MetricArg {
         }
     }
 
-    /// Whether a larger score is better (false only for the minimum friction coefficient).
-    pub fn higher_is_better(self) -> bool {
-        self != MetricArg::MinFriction
-    }
-
     /// The grasp-metrics metric with the course's parameters; `mass` (kg) is the gravity
     /// metric's load under [`COURSE_GRAVITY`]. The randomised metrics' seeds are the planner's
     /// to set.
@@ -90,14 +85,6 @@ impl SamplerArg {
     }
 }
 
-/// The command-line name of a sampler.
-pub fn sampler_name(s: Sampler) -> &'static str {
-    match s {
-        Sampler::Pairs => "pairs",
-        Sampler::Antipodal => "antipodal",
-    }
-}
-
 /// `--points`: where the pair sampler's N points come from.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
 pub enum PointsArg {
@@ -114,14 +101,6 @@ impl PointsArg {
             PointsArg::Vertices => PointSource::Vertices,
             PointsArg::Surface => PointSource::Surface,
         }
-    }
-}
-
-/// The command-line name of a point source.
-pub fn points_name(p: PointSource) -> &'static str {
-    match p {
-        PointSource::Vertices => "vertices",
-        PointSource::Surface => "surface",
     }
 }
 
@@ -144,14 +123,6 @@ impl CollisionArg {
     }
 }
 
-/// The command-line name of a collision check.
-pub fn collision_name(c: CollisionCheck) -> &'static str {
-    match c {
-        CollisionCheck::Segments => "segments",
-        CollisionCheck::Swept => "swept",
-    }
-}
-
 /// `--check-depth`: how far down the ranking each round collision-checks.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
 pub enum CheckDepthArg {
@@ -168,14 +139,6 @@ impl CheckDepthArg {
             CheckDepthArg::Top => CheckDepth::Top,
             CheckDepthArg::UntilTop => CheckDepth::UntilTop,
         }
-    }
-}
-
-/// The command-line name of a check depth.
-pub fn check_depth_name(d: CheckDepth) -> &'static str {
-    match d {
-        CheckDepth::Top => "top",
-        CheckDepth::UntilTop => "until-top",
     }
 }
 
@@ -207,6 +170,7 @@ pub fn plan_error_message(e: &PlanError) -> String {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use grasp_metrics::GraspMetric;
 
     #[test]
     fn names_round_trip_through_clap_and_the_planner() {
@@ -215,23 +179,23 @@ mod tests {
             assert_eq!(MetricArg::from_str(m.cli_name(), false), Ok(m));
         }
         for s in SamplerArg::value_variants() {
-            let name = sampler_name(s.sampler());
+            let name = s.sampler().name();
             assert_eq!(SamplerArg::from_str(name, false).as_ref(), Ok(s));
         }
         for p in PointsArg::value_variants() {
             assert_eq!(
-                PointsArg::from_str(points_name(p.source()), false).as_ref(),
+                PointsArg::from_str(p.source().name(), false).as_ref(),
                 Ok(p)
             );
         }
         for c in CollisionArg::value_variants() {
             assert_eq!(
-                CollisionArg::from_str(collision_name(c.check()), false).as_ref(),
+                CollisionArg::from_str(c.check().name(), false).as_ref(),
                 Ok(c)
             );
         }
         for d in CheckDepthArg::value_variants() {
-            let name = check_depth_name(d.depth());
+            let name = d.depth().name();
             assert_eq!(CheckDepthArg::from_str(name, false).as_ref(), Ok(d));
         }
     }
@@ -253,8 +217,9 @@ mod tests {
             MetricArg::ForceClosure.metric(f64::NAN),
             Ok(Metric::ForceClosureLine)
         );
-        assert!(!MetricArg::MinFriction.higher_is_better());
-        assert!(MetricArg::ALL[..5].iter().all(|m| m.higher_is_better()));
+        let better = |m: MetricArg| m.metric(0.25).unwrap().higher_is_better();
+        assert!(!better(MetricArg::MinFriction));
+        assert!(MetricArg::ALL[..5].iter().all(|&m| better(m)));
     }
 
     #[test]

@@ -8,7 +8,6 @@ use std::time::Instant;
 
 use grasp_sim::{ObjectModel, Protocol, SimGrasp, simulate};
 use mesh_sampling::MeshSurface;
-use rayon::prelude::*;
 use serde::Serialize;
 
 use super::choices::{MetricArg, plan_error_message};
@@ -18,10 +17,8 @@ use super::progress::Bars;
 use super::simulate::ColliderArg;
 use super::{ModelArgs, OutputArgs, load_mesh};
 use crate::error::AppError;
-use grasp_planner::{
-    PlanConfig, Scorer, contact_model, draw_round, plan, sample_points, sub_seed, with_seed,
-    wrench_space,
-};
+use grasp_metrics::GraspMetric;
+use grasp_planner::{Comparison, PlanConfig, compare, sub_seed};
 
 /// Arguments of `compare`.
 #[derive(Debug, clap::Args)]
@@ -148,38 +145,6 @@ fn rank_agreement(a: &[f64], b: &[f64]) -> Option<f64> {
         .map(|c| c.rho)
 }
 
-/// The score as "goodness": higher is better for every metric (minimum friction negated,
-/// failures and infinities last).
-fn goodness(kind: MetricArg, s: Option<f64>) -> f64 {
-    match s {
-        Some(v) if v.is_finite() => {
-            if kind.higher_is_better() {
-                v
-            } else {
-                -v
-            }
-        }
-        _ => f64::NEG_INFINITY,
-    }
-}
-
-/// One scorer per metric, seeded as the planner seeds its own (so `compare` and `plan` agree).
-fn scorers(
-    mesh: &MeshSurface,
-    cfg: &PlanConfig,
-    mass: f64,
-) -> Result<Vec<(MetricArg, Scorer)>, String> {
-    let model = contact_model(cfg.mu, cfg.facets, cfg.gamma).map_err(|e| plan_error_message(&e))?;
-    let space = wrench_space(mesh, cfg.rho).map_err(|e| plan_error_message(&e))?;
-    MetricArg::ALL
-        .iter()
-        .map(|&k| {
-            let metric = with_seed(k.metric(mass)?, sub_seed(cfg.seed, 2));
-            Ok((k, Scorer::new(metric, model, space)))
-        })
-        .collect()
-}
-
 /// Runs `compare`.
 ///
 /// # Errors
@@ -200,105 +165,54 @@ pub fn run(args: Args) -> Result<(), AppError> {
         .file_stem()
         .map(|s| s.to_string_lossy().into_owned())
         .unwrap_or_default();
-    let scorers = scorers(&mesh, &base, args.model.mass).map_err(AppError::BadInput)?;
+    let metrics = MetricArg::ALL
+        .iter()
+        .map(|k| k.metric(args.model.mass))
+        .collect::<Result<Vec<_>, _>>()
+        .map_err(AppError::BadInput)?;
     let bars = Bars::new(args.output.quiet);
-    let score_all = |c: &mesh_sampling::CandidateGrasp| -> BTreeMap<&'static str, Option<f64>> {
-        scorers
-            .iter()
-            .map(|(k, s)| {
-                (
-                    k.cli_name(),
-                    s.score(c, &mesh).ok().filter(|v| v.is_finite()),
-                )
-            })
-            .collect()
-    };
-
+    let cmp = compare(&mesh, &base, &metrics, &bars)
+        .map_err(|e| AppError::BadInput(plan_error_message(&e)))?;
+    bars.finish();
+    let names = MetricArg::ALL.map(MetricArg::cli_name);
     let mut table = Vec::new();
-    let mut poses: Vec<(nalgebra::Isometry3<f64>, f64)> = Vec::new();
     let mut stops = BTreeMap::new();
-    let mut any = false;
     // Why the last metric found nothing (the candidates, and so the reason, are the same for all).
     let mut hint = String::new();
-    for &kind in &MetricArg::ALL {
-        let cfg = PlanConfig {
-            metric: kind.metric(args.model.mass).map_err(AppError::BadInput)?,
-            ..base.clone()
-        };
-        let result =
-            plan(&mesh, &cfg, &bars).map_err(|e| AppError::BadInput(plan_error_message(&e)))?;
-        stops.insert(kind.cli_name(), stop_message(&result, &cfg));
-        any |= !result.grasps.is_empty();
-        if result.grasps.is_empty() {
-            hint = no_grasp_hint(&result, &cfg, &mesh);
+    for (&name, run) in names.iter().zip(&cmp.runs) {
+        stops.insert(name, stop_message(&run.result, &run.config));
+        if run.result.grasps.is_empty() {
+            hint = no_grasp_hint(&run.result, &run.config, &mesh);
         }
-        for (i, g) in result.grasps.iter().enumerate() {
+        for (i, (g, scores)) in run.result.grasps.iter().zip(&run.scores).enumerate() {
             table.push(RowJson {
                 object: object.clone(),
-                metric: kind.cli_name(),
+                metric: name,
                 trial: i + 1,
                 score: g.score,
-                scores: score_all(&g.candidate),
+                scores: names.iter().copied().zip(scores.iter().copied()).collect(),
                 contacts: g.candidate.contacts.map(|c| p3(&c.p_OS)),
                 roll_index: g.roll_index,
                 simulated: None,
             });
-            poses.push((g.X_OG, g.candidate.width));
         }
     }
-    bars.finish();
+    let any = !table.is_empty();
     let simulation = if args.simulate {
-        Some(simulate_rows(&args, &mesh, &base, &mut table, &poses)?)
+        Some(simulate_rows(&args, &mesh, &base, &cmp, &mut table)?)
     } else {
         None
     };
-
-    // The common pool: the planner's first round.
-    let samples =
-        sample_points(&mesh, &base).map_err(|e| AppError::BadInput(plan_error_message(&e)))?;
-    let pool = draw_round(&mesh, &base, &samples, 0)
-        .map_err(|e| AppError::BadInput(plan_error_message(&e)))?
-        .grasps;
-    let pool_scores: Vec<Vec<f64>> = scorers
-        .iter()
-        .map(|(k, s)| {
-            pool.par_iter()
-                .map(|c| goodness(*k, s.score(c, &mesh).ok()))
-                .collect()
-        })
-        .collect();
-    let n = scorers.len();
-    let top_sets: Vec<Vec<usize>> = pool_scores
-        .iter()
-        .map(|v| {
-            let mut idx: Vec<usize> = (0..v.len()).collect();
-            idx.sort_by(|&a, &b| v[b].total_cmp(&v[a]).then(a.cmp(&b)));
-            idx.truncate(base.top);
-            idx
-        })
-        .collect();
+    let ag = &cmp.agreement;
     let agreement = AgreementJson {
-        pool: pool.len(),
-        metrics: scorers.iter().map(|(k, _)| k.cli_name()).collect(),
-        spearman: (0..n)
-            .map(|i| {
-                (0..n)
-                    .map(|j| rank_agreement(&pool_scores[i], &pool_scores[j]))
-                    .collect()
-            })
+        pool: ag.pool.len(),
+        metrics: names.to_vec(),
+        spearman: ag
+            .goodness
+            .iter()
+            .map(|a| ag.goodness.iter().map(|b| rank_agreement(a, b)).collect())
             .collect(),
-        top_overlap: (0..n)
-            .map(|i| {
-                (0..n)
-                    .map(|j| {
-                        top_sets[i]
-                            .iter()
-                            .filter(|x| top_sets[j].contains(x))
-                            .count()
-                    })
-                    .collect()
-            })
-            .collect(),
+        top_overlap: ag.top_overlap.clone(),
     };
     let out = CompareJson {
         mesh: args.model.mesh.display().to_string(),
@@ -327,8 +241,8 @@ fn simulate_rows(
     args: &Args,
     mesh: &MeshSurface,
     cfg: &PlanConfig,
+    cmp: &Comparison,
     table: &mut [RowJson],
-    poses: &[(nalgebra::Isometry3<f64>, f64)],
 ) -> Result<SimulationJson, AppError> {
     let object = ObjectModel::from_mesh(mesh, args.collider.choice())
         .map_err(|e| AppError::BadInput(format!("--simulate: {e}")))?;
@@ -341,31 +255,17 @@ fn simulate_rows(
     protocol
         .validate()
         .map_err(|e| AppError::BadInput(format!("--simulate: {e}")))?;
+    let planned: Vec<_> = cmp.runs.iter().flat_map(|r| &r.result.grasps).collect();
     // Distinct grasps in order of first appearance; each gets its own seed.
-    let mut distinct: Vec<usize> = Vec::new();
-    let mut of_row = Vec::with_capacity(table.len());
-    for (i, row) in table.iter().enumerate() {
-        let same = distinct
-            .iter()
-            .position(|&j| table[j].contacts == row.contacts);
-        of_row.push(same.unwrap_or_else(|| {
-            distinct.push(i);
-            distinct.len() - 1
-        }));
-    }
+    let (distinct, of_row) = cmp.distinct_grasps();
     let mut sims = Vec::with_capacity(distinct.len());
     for (u, &i) in distinct.iter().enumerate() {
-        let (X_OG, width) = poses[i];
-        let grasp = SimGrasp::new(X_OG, width)
+        let g = planned[i];
+        let grasp = SimGrasp::new(g.X_OG, g.candidate.width)
             .map_err(|e| AppError::Failure(format!("grasp {}: {e}", i + 1)))?;
-        let s = simulate(
-            &grasp,
-            &object,
-            &cfg.gripper,
-            &protocol,
-            sub_seed(args.model.seed, 1000 + u as u64),
-        )
-        .map_err(|e| AppError::Failure(format!("simulating grasp {}: {e}", i + 1)))?;
+        let seed = sub_seed(args.model.seed, 1000 + u as u64);
+        let s = simulate(&grasp, &object, &cfg.gripper, &protocol, seed)
+            .map_err(|e| AppError::Failure(format!("simulating grasp {}: {e}", i + 1)))?;
         sims.push(SimRowJson {
             successes: s.successes,
             valid: s.valid(),
@@ -378,15 +278,14 @@ fn simulate_rows(
     }
     let correlations = MetricArg::ALL
         .iter()
-        .map(|&kind| {
+        .zip(&cmp.metrics)
+        .map(|(kind, metric)| {
             let (scores, rates): (Vec<f64>, Vec<f64>) = distinct
                 .iter()
                 .zip(&sims)
                 .filter_map(|(&i, sim)| {
-                    let g = goodness(
-                        kind,
-                        table[i].scores.get(kind.cli_name()).copied().flatten(),
-                    );
+                    let s = table[i].scores.get(kind.cli_name()).copied().flatten();
+                    let g = s.map_or(f64::NEG_INFINITY, |v| metric.goodness(v));
                     Some((if g.is_finite() { g } else { f64::MIN }, sim.rate?))
                 })
                 .unzip();

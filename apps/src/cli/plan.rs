@@ -7,18 +7,14 @@ use std::time::Instant;
 use serde::Serialize;
 
 use super::choices::{
-    CheckDepthArg, CollisionArg, MetricArg, PointsArg, SamplerArg, check_depth_name,
-    collision_name, plan_error_message, points_name, sampler_name,
+    CheckDepthArg, CollisionArg, MetricArg, PointsArg, SamplerArg, plan_error_message,
 };
 use super::json::{GripperJson, MeshReportJson, p3, rows4, v3};
 use super::progress::Bars;
 use super::{ModelArgs, OutputArgs, load_mesh};
 use crate::error::AppError;
 use grasp_metrics::GraspMetric;
-use grasp_planner::{
-    PlanConfig, PlanResult, PlanStop, RhoChoice, TABLE_CLEARANCE, gripper_with, min_height_for,
-    plan,
-};
+use grasp_planner::{Bounds, NoGraspReason, PlanConfig, PlanResult, normalization_rule, plan};
 
 /// Arguments of `plan`.
 #[derive(Debug, clap::Args)]
@@ -119,15 +115,8 @@ impl Fingers {
     }
 }
 
-/// Which defaults fill the planner flags a user left out.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub enum Defaults {
-    /// This project's: contacts as low as the fingers reach with the table cleared by
-    /// [`TABLE_CLEARANCE`].
-    Physical,
-    /// The course's: contacts 0.03 m above the table, no table clearance (`compare`).
-    Course,
-}
+/// Which defaults fill the planner flags a user left out (`compare`: the course's).
+pub use grasp_planner::BoundDefaults as Defaults;
 
 /// Every parameter used.
 #[derive(Debug, Serialize)]
@@ -256,19 +245,15 @@ pub fn config(
         )));
     }
     let mut cfg = PlanConfig::course(metric.metric(m.mass).map_err(AppError::BadInput)?);
-    let (lo, hi) = pa.fingers.range();
-    let min_width = pa.min_width.unwrap_or(lo);
-    let max_width = pa.max_width.unwrap_or(hi);
-    let (gripper, widened) = gripper_with(lo, hi, min_width, max_width)
+    let bounds = Bounds {
+        min_width: pa.min_width,
+        max_width: pa.max_width,
+        min_height: pa.min_height,
+        table_clearance: pa.table_clearance,
+    };
+    let widened = cfg
+        .fit_fingers(pa.fingers.range(), bounds, defaults)
         .map_err(|e| AppError::BadInput(plan_error_message(&e)))?;
-    let table_clearance = pa.table_clearance.unwrap_or(match defaults {
-        Defaults::Physical => TABLE_CLEARANCE,
-        Defaults::Course => cfg.table_clearance,
-    });
-    let min_height = pa.min_height.unwrap_or(match defaults {
-        Defaults::Physical => min_height_for(&gripper, table_clearance),
-        Defaults::Course => cfg.min_height,
-    });
     cfg.sampler = pa.sampler.sampler();
     cfg.points = pa.points.source();
     cfg.samples = pa.samples;
@@ -280,82 +265,62 @@ pub fn config(
     cfg.gamma = m.gamma;
     cfg.facets = m.facets;
     cfg.rho = m.rho;
-    cfg.min_width = min_width;
-    cfg.max_width = max_width;
-    cfg.min_height = min_height;
-    cfg.table_clearance = table_clearance;
     cfg.max_rounds = pa.max_rounds;
     cfg.check_depth = pa.check_depth.depth();
     cfg.seed = m.seed;
-    cfg.gripper = gripper;
     Ok((cfg, widened))
 }
 
-/// The stop reason in words.
+/// The stop reason in words (grasp-planner's [`PlanResult::stop_message`]; `pick` and `demo`
+/// call it here).
 pub fn stop_message(result: &PlanResult, cfg: &PlanConfig) -> String {
-    let n = result.grasps.len();
-    match result.stop {
-        PlanStop::FoundTop => format!(
-            "found {n} feasible grasps in {} round(s)",
-            result.counts.rounds
-        ),
-        PlanStop::RoundLimit => format!(
-            "round limit hit: {n} of {} feasible grasps after {} round(s) of {} candidates",
-            cfg.top, result.counts.rounds, cfg.pairs
-        ),
-        PlanStop::CandidatesExhausted => format!(
-            "candidates exhausted: the sampler's draw budget ran out after {} round(s); {n} of {} feasible grasps",
-            result.counts.rounds, cfg.top
-        ),
-    }
+    result.stop_message(cfg)
 }
 
-/// What a person can change when no grasp was found: the largest group of rejections, in
-/// words, with the flag that moves it. Empty when grasps were found.
+/// What a person can change when no grasp was found: grasp-planner's
+/// [`PlanResult::no_grasp_reason`] in words, with the flag that moves it. Empty when grasps
+/// were found.
 pub fn no_grasp_hint(
     result: &PlanResult,
     cfg: &PlanConfig,
     mesh: &mesh_sampling::MeshSurface,
 ) -> String {
-    if !result.grasps.is_empty() {
-        return String::new();
-    }
-    let c = &result.counts;
-    let r = &c.rejected;
-    let b = &mesh.report().bounding_box;
-    let size = b.max - b.min;
-    let extent = format!("{:.3} x {:.3} x {:.3} m", size.x, size.y, size.z);
-    if c.scored == 0 && r.width >= r.too_low {
-        let smallest = size.min();
-        let scale_hint = if smallest > 10.0 * cfg.max_width {
-            " (is the file in metres? --scale 0.001 reads millimetres, 0.0254 inches)"
-        } else {
-            ""
-        };
-        format!(
-            "no two candidate contacts are {}-{} m apart: the object is {extent}{scale_hint}; --fingers wide holds 0.03-0.075 m",
-            cfg.min_width, cfg.max_width
-        )
-    } else if c.scored == 0 {
-        format!(
-            "every candidate had a contact within --min-height {} m of the table (the object is {extent}); lower --min-height",
-            cfg.min_height
-        )
-    } else if c.reach_checked > 0 && c.reach_rejected == c.reach_checked {
-        format!(
-            "the arm can execute none of the {} collision-free grasps it tried: move the object nearer the arm or use the other --arm",
-            c.reach_checked
-        )
-    } else if c.collision_checked > 0 && c.collision_rejected == c.collision_checked {
-        format!(
-            "all {} collision-checked grasps collide with the object or the table at each of the {} rolls; --sampler antipodal or --points surface gives other candidates",
-            c.collision_checked, cfg.orientations
-        )
-    } else {
-        format!(
-            "{} candidates scored, none feasible; more --max-rounds or --pairs draw more",
-            c.scored
-        )
+    let extent = |e: &nalgebra::Vector3<f64>| format!("{:.3} x {:.3} x {:.3} m", e.x, e.y, e.z);
+    match result.no_grasp_reason(cfg, mesh) {
+        None => String::new(),
+        Some(NoGraspReason::Width {
+            min_width,
+            max_width,
+            extent: e,
+            likely_not_metres,
+        }) => format!(
+            "no two candidate contacts are {min_width}-{max_width} m apart: the object is {}{}; --fingers wide holds 0.03-0.075 m",
+            extent(&e),
+            if likely_not_metres {
+                " (is the file in metres? --scale 0.001 reads millimetres, 0.0254 inches)"
+            } else {
+                ""
+            }
+        ),
+        Some(NoGraspReason::TooLow {
+            min_height,
+            extent: e,
+        }) => format!(
+            "every candidate had a contact within --min-height {min_height} m of the table (the object is {}); lower --min-height",
+            extent(&e)
+        ),
+        Some(NoGraspReason::Unreachable { reach_checked }) => format!(
+            "the arm can execute none of the {reach_checked} collision-free grasps it tried: move the object nearer the arm or use the other --arm"
+        ),
+        Some(NoGraspReason::AllCollide {
+            collision_checked,
+            orientations,
+        }) => format!(
+            "all {collision_checked} collision-checked grasps collide with the object or the table at each of the {orientations} rolls; --sampler antipodal or --points surface gives other candidates"
+        ),
+        Some(NoGraspReason::NoneFeasible { scored }) => format!(
+            "{scored} candidates scored, none feasible; more --max-rounds or --pairs draw more"
+        ),
     }
 }
 
@@ -404,22 +369,19 @@ pub fn run(args: Args) -> Result<(), AppError> {
             mesh: args.model.mesh.display().to_string(),
             scale: args.model.scale,
             metric: args.metric.cli_name(),
-            sampler: sampler_name(cfg.sampler),
-            points: points_name(cfg.points),
+            sampler: cfg.sampler.name(),
+            points: cfg.points.name(),
             samples: cfg.samples,
             pairs: cfg.pairs,
             top: cfg.top,
             orientations: cfg.orientations,
-            collision: collision_name(cfg.collision),
+            collision: cfg.collision.name(),
             mu: cfg.mu,
             gamma: cfg.gamma,
             facets: cfg.facets,
             mass: args.model.mass,
             rho: result.rho,
-            rho_mode: match cfg.rho {
-                RhoChoice::Auto => "auto",
-                RhoChoice::Value(_) => "given",
-            },
+            rho_mode: cfg.rho.mode(),
             min_width: cfg.min_width,
             max_width: cfg.max_width,
             min_height: cfg.min_height,
@@ -427,13 +389,9 @@ pub fn run(args: Args) -> Result<(), AppError> {
             fingers: args.planner.fingers.name(),
             table_z: result.table_z,
             max_rounds: cfg.max_rounds,
-            check_depth: check_depth_name(cfg.check_depth),
+            check_depth: cfg.check_depth.name(),
             seed: cfg.seed,
-            normalization: if cfg.metric.higher_is_better() {
-                "score / best score among all scored candidates"
-            } else {
-                "best score / score among all scored candidates (lower is better)"
-            },
+            normalization: normalization_rule(cfg.metric.higher_is_better()),
             gripper: GripperJson::of(&cfg.gripper, widened),
         },
         mesh_report: MeshReportJson::of(&mesh),

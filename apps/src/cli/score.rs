@@ -4,9 +4,6 @@ use std::collections::BTreeMap;
 use std::fmt::Write as _;
 use std::path::PathBuf;
 
-use friction_cone::{Contact, SurfacePoint};
-use grasp_metrics::{DEFAULT_F_MAX, GraspMetric, Gravity, Metric, SpanCertificate};
-use mesh_sampling::{CandidateGrasp, MeshSurface};
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 
@@ -14,7 +11,9 @@ use super::choices::plan_error_message;
 use super::json::{MeshReportJson, p3, v3};
 use super::{ModelArgs, OutputArgs, load_mesh};
 use crate::error::AppError;
-use grasp_planner::{COURSE_GRAVITY, RhoChoice, contact_model, sub_seed, wrench_space};
+use grasp_planner::{
+    PairScores, ProjectedPair, all_metrics, contact_model, project_pair, score_pair, wrench_space,
+};
 
 /// Arguments of `score`.
 #[derive(Debug, clap::Args)]
@@ -92,45 +91,6 @@ pub struct ScoreJson {
     pub grasps: Vec<ScoredJson>,
 }
 
-/// Every grasp-metrics metric with the run's mass and seed (the planner's seeds, so `plan`
-/// and `score` agree).
-///
-/// # Errors
-/// A message for a bad mass.
-pub fn all_metrics(mass: f64, seed: u64) -> Result<Vec<Metric>, String> {
-    let s = sub_seed(seed, 2);
-    let gravity = Gravity::new(mass, COURSE_GRAVITY).map_err(|e| format!("--mass: {e}"))?;
-    Metric::NAMES
-        .iter()
-        .map(|name| {
-            let m = Metric::from_name(name).map_err(|e| e.to_string())?;
-            Ok(match m {
-                Metric::ForceClosureSpan(_) => Metric::ForceClosureSpan(SpanCertificate::Qp),
-                Metric::GravityResistance(_) => Metric::GravityResistance(gravity),
-                Metric::GravityMargin { .. } => Metric::GravityMargin {
-                    gravity,
-                    f_max: DEFAULT_F_MAX,
-                },
-                Metric::FerrariCannySampled(p) => {
-                    Metric::FerrariCannySampled(grasp_metrics::SampledParams { seed: s, ..p })
-                }
-                Metric::RobustForceClosure(p) => {
-                    Metric::RobustForceClosure(grasp_metrics::RobustParams { seed: s, ..p })
-                }
-                other => other,
-            })
-        })
-        .collect()
-}
-
-fn project(mesh: &MeshSurface, p: [f64; 3], what: &str) -> Result<(SurfacePoint, f64), AppError> {
-    let q = nalgebra::Point3::from(p);
-    let pr = mesh
-        .project_point(&q)
-        .map_err(|e| AppError::BadInput(format!("{what}: {e}")))?;
-    Ok((pr.surface_point(), pr.distance()))
-}
-
 /// Parses the contact pairs of a `score --grasps` file; the message says which grasp is
 /// malformed and what was expected.
 pub fn parse_grasps(text: &str) -> Result<Vec<[[f64; 3]; 2]>, String> {
@@ -169,16 +129,28 @@ pub fn run(args: Args) -> Result<(), AppError> {
     let mesh = load_mesh(m)?;
     let space =
         wrench_space(&mesh, m.rho).map_err(|e| AppError::BadInput(plan_error_message(&e)))?;
-    let metrics = all_metrics(m.mass, m.seed).map_err(AppError::BadInput)?;
-    let mut inputs = Vec::with_capacity(pairs.len());
-    for (i, g) in pairs.iter().enumerate() {
-        let (a, da) = project(&mesh, g[0], &format!("grasp {i} contact 0"))?;
-        let (b, db) = project(&mesh, g[1], &format!("grasp {i} contact 1"))?;
-        inputs.push((CandidateGrasp::new(a, b), [da, db]));
-    }
+    let metrics =
+        all_metrics(m.mass, m.seed).map_err(|e| AppError::BadInput(format!("--mass: {e}")))?;
+    let inputs = pairs
+        .iter()
+        .enumerate()
+        .map(|(i, g)| {
+            project_pair(&mesh, *g).map_err(|e| AppError::BadInput(format!("grasp {i} {e}")))
+        })
+        .collect::<Result<Vec<_>, _>>()?;
     let grasps: Vec<ScoredJson> = inputs
         .par_iter()
-        .map(|(c, dist)| score_one(c, *dist, &metrics, model, space, &mesh, args.emit_wrenches))
+        .map(|p| {
+            let scored = score_pair(
+                &p.candidate,
+                &metrics,
+                model,
+                space,
+                &mesh,
+                args.emit_wrenches,
+            );
+            scored_json(p, scored, space.rho(), args.emit_wrenches)
+        })
         .collect();
     let out = ScoreJson {
         params: ScoreParams {
@@ -189,10 +161,7 @@ pub fn run(args: Args) -> Result<(), AppError> {
             facets: m.facets,
             mass: m.mass,
             rho: space.rho(),
-            rho_mode: match m.rho {
-                RhoChoice::Auto => "auto",
-                RhoChoice::Value(_) => "given",
-            },
+            rho_mode: m.rho.mode(),
             center_of_mass: p3(&space.centre()),
             seed: m.seed,
         },
@@ -222,69 +191,41 @@ pub fn run(args: Args) -> Result<(), AppError> {
     Ok(())
 }
 
-fn score_one(
-    c: &CandidateGrasp,
-    dist: [f64; 2],
-    metrics: &[Metric],
-    model: friction_cone::ContactModel,
-    space: friction_cone::WrenchSpace,
-    mesh: &MeshSurface,
-    emit: bool,
-) -> ScoredJson {
+fn scored_json(p: &ProjectedPair, scored: PairScores, rho: f64, emit: bool) -> ScoredJson {
     let mut scores = BTreeMap::new();
     let mut errors = BTreeMap::new();
-    let contacts: Result<Vec<Contact>, String> = c
-        .contacts
-        .iter()
-        .map(|s| s.to_contact().map_err(|e| e.to_string()))
-        .collect();
-    let grasp = contacts.and_then(|cs| {
-        grasp_metrics::ContactGrasp::new(&cs, model, space).map_err(|e| e.to_string())
-    });
-    let mut generators = None;
-    match &grasp {
-        Ok(g) => {
-            for m in metrics {
-                match m.score(g, Some(mesh)) {
-                    Ok(v) => {
-                        scores.insert(m.name(), v.is_finite().then_some(v));
-                    }
-                    Err(e) => {
-                        scores.insert(m.name(), None);
-                        errors.insert(m.name(), e.to_string());
-                    }
-                }
+    for m in scored.scores {
+        match m.score {
+            Ok(v) => {
+                scores.insert(m.metric, v.is_finite().then_some(v));
             }
-            if emit {
-                match g.wrench_generators() {
-                    Ok(cols) => {
-                        generators = Some(
-                            (0..6)
-                                .map(|r| cols.iter().map(|c| c[r]).collect())
-                                .collect(),
-                        );
-                    }
-                    Err(e) => {
-                        errors.insert("wrench_generators", e.to_string());
-                    }
-                }
-            }
-        }
-        Err(e) => {
-            for m in metrics {
-                scores.insert(m.name(), None);
-                errors.insert(m.name(), e.clone());
+            Err(e) => {
+                scores.insert(m.metric, None);
+                errors.insert(m.metric, e);
             }
         }
     }
+    let wrench_generators = match scored.wrench_generators {
+        Some(Ok(cols)) => Some(
+            (0..6)
+                .map(|r| cols.iter().map(|c| c[r]).collect())
+                .collect(),
+        ),
+        Some(Err(e)) => {
+            errors.insert("wrench_generators", e);
+            None
+        }
+        None => None,
+    };
+    let c = &p.candidate;
     ScoredJson {
         contacts: c.contacts.map(|s| p3(&s.p_OS)),
         normals: c.contacts.map(|s| v3(&s.n_out_O)),
-        projection_distance: dist,
+        projection_distance: p.distance,
         width: c.width,
         scores,
         errors,
-        rho: emit.then(|| space.rho()),
-        wrench_generators: generators,
+        rho: emit.then_some(rho),
+        wrench_generators,
     }
 }
