@@ -15,6 +15,10 @@
 //!    off and tries the next grasp, and stops the arm on any driver error.
 //!
 //! [`pick`] is steps 2 and 3 together, the entry point `baxter-grasp pick` and `demo` share.
+//! [`pick_in_sim`] and [`pick_and_relocate`] add where the object ended ([`PickReport`]), on
+//! a simulation built with [`sim_with_object`] or on a robot; [`each_grasp_alone`] tries every
+//! grasp in a fresh simulation. [`demo::DemoScene::run`] is the whole demo: a pawn and a cube
+//! located, planned and picked on the simulated Baxter.
 //!
 //! ```
 //! use baxter_driver::{Arm, Robot, SimBaxter, SimConfig, SimObject};
@@ -56,15 +60,18 @@
 //! Feature `testing`: `testing::FaultySim`, a simulation that presses its e-stop at a chosen
 //! time, for testing the safe stop of code built on this crate.
 
+pub mod demo;
 mod error;
 mod execute;
 mod grasps;
 mod motion;
 mod pick;
+mod pose;
 mod pose_source;
 mod reach;
 mod scene;
 mod sequence;
+mod session;
 #[cfg(any(test, feature = "testing"))]
 pub mod testing;
 mod vision;
@@ -78,12 +85,17 @@ pub use motion::{
     GraspMotion, MotionOptions, MotionPlanner, Segment, default_overhead, pointing_down,
 };
 pub use pick::{GraspSource, PickOutcome, PickRun, PickSetup, pick, pick_on};
+pub use pose::{PoseError, pose_from_position_quaternion, rigid_from_row_major};
 pub use pose_source::{
     CubeInImage, HandCamera, KnownPose, LocatedObject, ObjectPoseSource, PoseOrigin, TfFrame,
 };
 pub use reach::{PickPlan, ReachCheck, plan_grasps};
 pub use scene::{ArmScene, lowest_z_B, sim_object, table_obstacle};
 pub use sequence::{PlaceTarget, SequenceParams, WAYPOINTS};
+pub use session::{
+    GraspTrial, PickFailure, PickReport, Placement, Simulated, each_grasp_alone, pick_and_relocate,
+    pick_in_sim, sim_with_object,
+};
 pub use vision::{LocatedCube, cube_pose, locate_cube, vision_input};
 
 #[doc = include_str!("../README.md")]

@@ -33,6 +33,12 @@ impl FaultySim {
     }
 }
 
+impl crate::Simulated for FaultySim {
+    fn sim(&self) -> &SimBaxter {
+        &self.sim
+    }
+}
+
 impl Robot for FaultySim {
     fn model(&self) -> &BaxterModel {
         self.sim.model()

@@ -8,16 +8,11 @@ use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
 use std::time::Instant;
 
-use baxter_driver::{Arm, ObjectShape, Robot, SimBaxter, SimConfig, SimObject};
-use baxter_pick::{
-    CubeInImage, ExecutionLog, GraspSource, KnownPose, LocatedObject, ObjectPoseSource, PickError,
-    PickSetup, PoseOrigin, pick, pointing_down, sim_object,
-};
-use cube_vision::render::{self, Light, Noise, Scene, Solid, Table};
-use cube_vision::{ColorTarget, LocateConfig};
-use grasp_planner::{PlanConfig, Sampler, gripper_for, robust_force_closure};
-use mesh_sampling::{MeshSurface, RepairOptions, shapes};
-use nalgebra::{Isometry3, Point3, Vector3};
+use baxter_driver::Robot;
+use baxter_pick::demo::{DemoError, DemoObject, DemoScene, PAWN_HEIGHT};
+use baxter_pick::{ExecutionLog, PickError, PickSetup};
+use mesh_sampling::MeshSurface;
+use nalgebra::{Isometry3, Point3};
 use serde::Serialize;
 
 use super::json::rows4;
@@ -54,19 +49,6 @@ pub struct Args {
     #[arg(long, default_value_t = 5)]
     pub max_attempts: usize,
 }
-
-/// Table top height (m, base).
-const TABLE_Z: f64 = -0.2;
-/// Pawn height (m), the course pawn's.
-const PAWN_HEIGHT: f64 = 0.15;
-/// Cube edge (m).
-const CUBE: f64 = 0.05;
-/// Where the pawn's base centre stands (m, base).
-const PAWN_XY: [f64; 2] = [0.70, 0.30];
-/// Where the cube's centre is (m, base).
-const CUBE_XY: [f64; 2] = [0.62, 0.02];
-/// Cube yaw (rad).
-const CUBE_YAW: f64 = 0.35;
 
 /// One stage's line in the report.
 #[derive(Debug, Clone, Serialize)]
@@ -117,35 +99,8 @@ pub struct DemoJson {
     pub total_ms: f64,
 }
 
-fn ms(t: Instant) -> f64 {
-    t.elapsed().as_secs_f64() * 1e3
-}
-
-fn mesh(
-    raw: Result<mesh_sampling::RawMesh, mesh_sampling::ShapeError>,
-) -> Result<MeshSurface, AppError> {
-    let raw = raw.map_err(|e| AppError::Failure(format!("built-in shape: {e}")))?;
-    MeshSurface::from_raw(raw, &RepairOptions::default())
-        .map_err(|e| AppError::Failure(format!("built-in shape: {e}")))
-}
-
 /// The metric the demo ranks both objects by (the course's).
 const DEMO_METRIC: &str = "robust-force-closure";
-
-/// The planner configuration for the cube: the antipodal sampler on its 8-vertex mesh, and the
-/// later course years' finger range (0.03-0.075 m) because a 5 cm cube is wider than Baxter's
-/// default 0.04 m.
-pub fn cube_plan_config(seed: u64) -> Result<PlanConfig, AppError> {
-    let mut cfg = PlanConfig::course(robust_force_closure());
-    let (gripper, _) = gripper_for(0.03, 0.075).map_err(|e| AppError::Failure(e.to_string()))?;
-    cfg.gripper = gripper;
-    cfg.min_width = 0.03;
-    cfg.max_width = 0.075;
-    cfg.sampler = Sampler::Antipodal;
-    cfg.pairs = 200;
-    cfg.seed = seed;
-    Ok(cfg)
-}
 
 /// A mesh as OBJ text (metres, frame O; 1-based indices).
 fn obj_text(mesh: &MeshSurface) -> String {
@@ -166,13 +121,12 @@ fn write(path: &Path, bytes: &[u8], files: &mut Vec<String>) -> Result<(), AppEr
     Ok(())
 }
 
-fn robot_err(stage: &str, e: baxter_driver::RobotError) -> AppError {
-    app_error(PickError::Robot {
-        stage: stage.into(),
-        attempt: 0,
-        source: e,
-        stop: "demo set-up".into(),
-    })
+/// baxter-pick's demo error as the CLI's: the pick's own class, else a failure.
+fn demo_error(e: DemoError) -> AppError {
+    match e {
+        DemoError::Pick(e) => app_error(e),
+        e => AppError::Failure(e.to_string()),
+    }
 }
 
 /// Runs `demo`.
@@ -190,266 +144,140 @@ pub fn run(args: Args) -> Result<(), AppError> {
         ))
     })?;
     let mut files = Vec::new();
+    let scene = DemoScene {
+        pawn_height: args.pawn_height,
+        seed: args.seed,
+        top: args.top,
+        max_attempts: args.max_attempts,
+        ..DemoScene::default()
+    };
+    let demo = scene.run().map_err(demo_error)?;
 
-    // Scene.
-    let t = Instant::now();
-    let pawn = mesh(shapes::pawn(args.pawn_height, 64))?;
-    let cube = mesh(shapes::cuboid(Vector3::repeat(CUBE)))?;
-    let X_BO_pawn = Isometry3::translation(PAWN_XY[0], PAWN_XY[1], TABLE_Z);
-    let X_BO_cube_true = Isometry3::from_parts(
-        nalgebra::Translation3::new(CUBE_XY[0], CUBE_XY[1], TABLE_Z + CUBE / 2.0),
-        nalgebra::UnitQuaternion::from_axis_angle(&Vector3::z_axis(), CUBE_YAW),
-    );
-    let mut sim = SimBaxter::new(SimConfig {
-        table_top_z: TABLE_Z,
-        ..SimConfig::default()
-    })
-    .map_err(|e| app_error(PickError::Sim(e)))?;
-    let pawn_id = sim
-        .add_object(sim_object("pawn", &pawn, X_BO_pawn, 4000, args.seed))
-        .map_err(|e| app_error(PickError::Sim(e)))?;
-    let cube_id = sim
-        .add_object(SimObject {
-            name: "cube".into(),
-            X_BO: X_BO_cube_true,
-            shape: ObjectShape::Box {
-                half_extents: Vector3::repeat(CUBE / 2.0),
-            },
-            color: [200, 30, 35],
-        })
-        .map_err(|e| app_error(PickError::Sim(e)))?;
     // The pawn and its pose as files, so that `plan`, `pick` and the others can be tried on
     // the demo's own object (the README's examples do).
+    let pawn = &demo.pawn;
     write(
         &args.out.join("pawn.obj"),
-        obj_text(&pawn).as_bytes(),
+        obj_text(&pawn.mesh).as_bytes(),
         &mut files,
     )?;
     write(
         &args.out.join("pawn_pose.json"),
-        format!("{}\n", serde_json::json!({ "X_BO": rows4(&X_BO_pawn) })).as_bytes(),
+        format!(
+            "{}\n",
+            serde_json::json!({ "X_BO": rows4(&pawn.X_BO_true) })
+        )
+        .as_bytes(),
         &mut files,
     )?;
-    let mut robot = sim;
-    robot.enable().map_err(|e| robot_err("enable", e))?;
     stages.push(StageJson {
         stage: "scene",
-        ms: ms(t),
+        ms: demo.timing.scene_s * 1e3,
         detail: format!(
-            "pawn ({:.0} mm tall) at [{:.2}, {:.2}] m and a {:.0} mm red cube at [{:.2}, {:.2}] m on the table at z = {TABLE_Z} m",
-            args.pawn_height * 1e3, PAWN_XY[0], PAWN_XY[1], CUBE * 1e3, CUBE_XY[0], CUBE_XY[1]
+            "pawn ({:.0} mm tall) at [{:.2}, {:.2}] m and a {:.0} mm red cube at [{:.2}, {:.2}] m on the table at z = {} m",
+            scene.pawn_height * 1e3,
+            scene.pawn_xy[0],
+            scene.pawn_xy[1],
+            scene.cube_edge * 1e3,
+            scene.cube_xy[0],
+            scene.cube_xy[1],
+            scene.table_z
         ),
     });
 
-    // Hand camera: move the left arm above the cube's area and render what its camera sees.
-    let t = Instant::now();
-    let arm = Arm::Left;
-    let model = robot.model().clone();
-    let chain = model.arm(arm);
-    let look = pointing_down(Vector3::new(
-        CUBE_XY[0] - 0.05,
-        CUBE_XY[1] + 0.03,
-        TABLE_Z + 0.42,
-    ));
-    let mut setup = PickSetup::new(arm, TABLE_Z);
-    setup.exec.max_attempts = args.max_attempts;
-    let q_look = chain
-        .ik(
-            &baxter_driver::IkGoal::Pose(look),
-            &baxter_driver::NEUTRAL,
-            &setup.motion.ik,
-        )
-        .map_err(|e| AppError::Failure(format!("camera pose: {e}")))?
-        .q;
-    robot
-        .move_to_joint_positions(arm, q_look.as_slice(), 1e-4, 10.0)
-        .map_err(|e| robot_err("move to the camera pose", e))?;
-    let q = robot
-        .joint_state(arm)
-        .map_err(|e| robot_err("read joints", e))?
-        .positions;
-    let X_BC = chain
-        .link_pose(q.as_slice(), &arm.camera_link())
-        .map_err(|e| AppError::Failure(format!("hand camera FK: {e}")))?;
-    let scene = Scene {
-        camera: render::hand_camera(X_BC),
-        table: Table {
-            z: TABLE_Z,
-            rgb: [150.0, 150.0, 150.0],
-            contrast: 0.25,
-        },
-        solids: vec![Solid::cube_on_table(
-            CUBE_XY[0],
-            CUBE_XY[1],
-            CUBE_YAW,
-            CUBE,
-            TABLE_Z,
-            [200, 30, 35],
-        )],
-        light: Light {
-            towards_light_W: Vector3::new(0.3, 0.2, 0.93).normalize(),
-            diffuse: 0.6,
-            ambient: 0.4,
-        },
-        blur_sigma_px: 0.7,
-        noise: Noise {
-            sigma: 2.0,
-            per_channel: false,
-        },
-        supersample: 3,
-        seed: args.seed,
-    };
-    let image = render::render(&scene);
     let png = args.out.join("hand_camera.png");
-    image
+    demo.image
         .save(&png)
         .map_err(|e| AppError::Failure(format!("cannot write {}: {e}", png.display())))?;
     files.push(png.display().to_string());
-    let camera_text = serde_json::to_string_pretty(&scene.camera.to_file_fields())
+    let camera_text = serde_json::to_string_pretty(&demo.camera.to_file_fields())
         .map_err(|e| AppError::Failure(format!("cannot serialise the camera: {e}")))?;
     write(
         &args.out.join("hand_camera.json"),
         format!("{camera_text}\n").as_bytes(),
         &mut files,
     )?;
+    let X_BC = &demo.X_BC;
     stages.push(StageJson {
         stage: "camera",
-        ms: ms(t),
+        ms: demo.timing.camera_s * 1e3,
         detail: format!(
             "left hand camera at [{:.3}, {:.3}, {:.3}] m (FK + hand-camera mount), {}x{} image",
             X_BC.translation.x,
             X_BC.translation.y,
             X_BC.translation.z,
-            image.width(),
-            image.height()
+            demo.image.width(),
+            demo.image.height()
         ),
     });
-
-    // Locate the cube; the pawn's pose is known.
-    let t = Instant::now();
-    let config = LocateConfig {
-        cube_size: CUBE,
-        table_z: TABLE_Z,
-        color: ColorTarget::Red,
-        ..LocateConfig::default()
-    };
-    let cube_located = CubeInImage {
-        image,
-        camera: scene.camera.clone(),
-        config,
-        image_name: "the rendered hand-camera image".into(),
-    }
-    .locate(None, &cube)
-    .map_err(app_error)?;
-    let PoseOrigin::Cube {
-        p_BCube: p_cube,
-        yaw,
-    } = cube_located.origin
-    else {
-        return Err(AppError::Failure("the cube source reported no cube".into()));
-    };
-    let loc_err = (p_cube.coords - X_BO_cube_true.translation.vector).norm();
+    let p_cube = demo.p_BCube;
     stages.push(StageJson {
         stage: "locate",
-        ms: ms(t),
+        ms: demo.timing.locate_s * 1e3,
         detail: format!(
             "cube at [{:.4}, {:.4}, {:.4}] m, yaw {:.1} deg ({:.1} mm from the truth)",
             p_cube.x,
             p_cube.y,
             p_cube.z,
-            yaw.to_degrees(),
-            loc_err * 1e3
+            demo.cube_yaw.to_degrees(),
+            demo.cube_location_error_m * 1e3
         ),
     });
-    let pawn_located = KnownPose { X_BO: X_BO_pawn }
-        .locate(None, &pawn)
-        .map_err(app_error)?;
 
-    // Plan and pick both with the left arm, through the pick's own entry point.
-    let mut pawn_cfg = PlanConfig::course(robust_force_closure());
-    pawn_cfg.seed = args.seed;
-    pawn_cfg.top = args.top;
-    let mut cube_cfg = cube_plan_config(args.seed)?;
-    cube_cfg.top = args.top;
-    let mut objects = Vec::new();
+    let chain = demo.robot.model().arm(demo.setup.arm);
     let mut picture = PathPicture {
         title: "demo: the left arm's path (pawn, then cube)".into(),
-        table_z: TABLE_Z,
+        table_z: scene.table_z,
         ..PathPicture::default()
     };
-    let before: Vec<(String, Vec<Point3<f64>>, &'static str)> = vec![
-        (
-            "pawn before".into(),
-            pawn.vertices().iter().map(|p| X_BO_pawn * p).collect(),
-            "#9e9e9e",
-        ),
-        (
-            "cube before".into(),
-            cube.vertices().iter().map(|p| X_BO_cube_true * p).collect(),
-            "#ef9a9a",
-        ),
-    ];
-    picture.objects.extend(before);
-    let targets = [
-        ("pawn", &pawn, &pawn_cfg, &pawn_located, X_BO_pawn, pawn_id),
-        (
-            "cube",
-            &cube,
-            &cube_cfg,
-            &cube_located,
-            X_BO_cube_true,
-            cube_id,
-        ),
-    ];
+    for (o, colour) in [(&demo.pawn, "#9e9e9e"), (&demo.cube, "#ef9a9a")] {
+        picture.objects.push((
+            format!("{} before", o.name),
+            placed(&o.mesh, &o.X_BO_true),
+            colour,
+        ));
+    }
+    let mut objects = Vec::new();
     let mut plans = Vec::new();
-    for (name, m, cfg, located, X_BO_true, id) in targets {
-        let picked = pick_object(&mut robot, &setup, name, m, cfg, located, &X_BO_true, id)?;
+    for o in [&demo.pawn, &demo.cube] {
+        let picked = report_object(o, &demo.setup)?;
+        let (plan_stage, pick_stage) = if o.name == "pawn" {
+            ("plan pawn", "pick pawn")
+        } else {
+            ("plan cube", "pick cube")
+        };
         stages.push(StageJson {
-            stage: if name == "pawn" {
-                "plan pawn"
-            } else {
-                "plan cube"
-            },
-            ms: picked.plan_ms,
+            stage: plan_stage,
+            ms: o.outcome.plan_time_s * 1e3,
             detail: picked.plan_detail,
         });
         stages.push(StageJson {
-            stage: if name == "pawn" {
-                "pick pawn"
-            } else {
-                "pick cube"
-            },
-            ms: picked.pick_ms,
+            stage: pick_stage,
+            ms: o.outcome.execute_time_s * 1e3,
             detail: picked.pick_detail,
         });
-        picture.add_log(name, chain, &picked.log);
+        picture.add_log(o.name, chain, &picked.log);
         picture.objects.push((
-            format!("{name} after"),
-            m.vertices()
-                .iter()
-                .map(|p| robot.objects()[id].X_BO * p)
-                .collect(),
+            format!("{} after", o.name),
+            placed(&o.mesh, &o.final_X_BO),
             "#43a047",
         ));
         objects.push(picked.json);
         plans.push(picked.plan);
     }
-    let [pawn_plan, cube_plan]: [grasp_planner::PlanResult; 2] = plans
-        .try_into()
-        .map_err(|_| AppError::Failure("the demo plans two objects".into()))?;
 
     // Pictures and report.
     let t = Instant::now();
-    write(
-        &args.out.join("pawn_grasps.svg"),
-        plan_picture(&pawn, &pawn_plan, &pawn_cfg, DEMO_METRIC).as_bytes(),
-        &mut files,
-    )?;
-    write(
-        &args.out.join("cube_grasps.svg"),
-        plan_picture(&cube, &cube_plan, &cube_cfg, DEMO_METRIC).as_bytes(),
-        &mut files,
-    )?;
+    for (o, plan, file) in [
+        (&demo.pawn, plans[0], "pawn_grasps.svg"),
+        (&demo.cube, plans[1], "cube_grasps.svg"),
+    ] {
+        write(
+            &args.out.join(file),
+            plan_picture(&o.mesh, plan, &o.config, DEMO_METRIC).as_bytes(),
+            &mut files,
+        )?;
+    }
     write(
         &args.out.join("arm_path.svg"),
         picture.render().as_bytes(),
@@ -459,7 +287,7 @@ pub fn run(args: Args) -> Result<(), AppError> {
     files.push(report_path.display().to_string());
     stages.push(StageJson {
         stage: "pictures",
-        ms: ms(t),
+        ms: t.elapsed().as_secs_f64() * 1e3,
         detail: format!("written to {}", args.out.display()),
     });
     let success = objects
@@ -468,11 +296,11 @@ pub fn run(args: Args) -> Result<(), AppError> {
     let report = DemoJson {
         stages,
         cube_located: [p_cube.x, p_cube.y, p_cube.z],
-        cube_location_error_m: loc_err,
+        cube_location_error_m: demo.cube_location_error_m,
         success,
         files: files.clone(),
         objects,
-        total_ms: ms(t_all),
+        total_ms: t_all.elapsed().as_secs_f64() * 1e3,
     };
     let mut text = serde_json::to_string_pretty(&report)
         .map_err(|e| AppError::Failure(format!("cannot serialise the report: {e}")))?;
@@ -496,53 +324,41 @@ pub fn run(args: Args) -> Result<(), AppError> {
     }
 }
 
-/// One object's plan and pick, for the report.
-struct Picked {
-    plan: grasp_planner::PlanResult,
-    plan_ms: f64,
+/// The mesh's vertices at `X_BO` (m, base).
+#[allow(non_snake_case)]
+fn placed(mesh: &MeshSurface, X_BO: &Isometry3<f64>) -> Vec<Point3<f64>> {
+    mesh.vertices().iter().map(|p| X_BO * p).collect()
+}
+
+/// One object's pick, for the report.
+struct Picked<'a> {
+    plan: &'a grasp_planner::PlanResult,
     plan_detail: String,
-    pick_ms: f64,
     pick_detail: String,
     log: ExecutionLog,
     json: ObjectJson,
 }
 
-/// Plans and picks one object with [`baxter_pick::pick`] (the reach check on, as `pick`'s
-/// default) and checks where it ended against the truth.
-#[allow(clippy::too_many_arguments)]
-fn pick_object(
-    robot: &mut SimBaxter,
-    setup: &PickSetup,
-    name: &'static str,
-    mesh: &MeshSurface,
-    cfg: &PlanConfig,
-    located: &LocatedObject,
-    X_BO_true: &Isometry3<f64>,
-    id: usize,
-) -> Result<Picked, AppError> {
-    let t_sim = robot.time_s();
-    let source = GraspSource::Plan {
-        config: Box::new(cfg.clone()),
-        reach_check: true,
-    };
-    let outcome = pick(robot, mesh, &located.X_BO, setup, &source).map_err(app_error)?;
+/// One object's stage lines and JSON, the placement checked against the truth.
+fn report_object<'a>(o: &'a DemoObject, setup: &PickSetup) -> Result<Picked<'a>, AppError> {
+    let outcome = &o.outcome;
     let plan = outcome
         .plan
+        .as_ref()
         .ok_or_else(|| AppError::Failure("planned grasps carry their plan".into()))?;
-    let mut plan_detail = stop_message(&plan, cfg);
+    let mut plan_detail = stop_message(plan, &o.config);
     if let Some(note) = &outcome.reach_note {
         plan_detail = format!("{plan_detail}; {note}");
     }
-    let grasps = outcome.grasps;
-    let target = setup.sequence.target_X_BO(X_BO_true);
-    let fin = robot.objects()[id].X_BO;
-    let placement = PlacementJson::of(&fin, &target, 0.01);
-    let (log, result) = match outcome.run {
-        Some(run) => (run.log, run.result),
+    let grasps = &outcome.grasps;
+    let target = setup.sequence.target_X_BO(&o.X_BO_true);
+    let placement = PlacementJson::of(&o.final_X_BO, &target, 0.01);
+    let (log, result) = match &outcome.run {
+        Some(run) => (run.log.clone(), run.result.clone()),
         None => (
             ExecutionLog::default(),
             Err(PickError::NoGrasps {
-                object: name.into(),
+                object: o.name.into(),
                 reason: plan_detail.clone(),
             }),
         ),
@@ -554,23 +370,21 @@ fn pick_object(
             grasps.len(),
             log.attempts,
             placement.position_error_m * 1e3,
-            robot.time_s() - t_sim
+            o.sim_time_s
         ),
         Err(e) => format!("FAILED: {e}"),
     };
     let json = ObjectJson {
-        name,
+        name: o.name,
         planned: grasps.len(),
-        X_BO: rows4(&located.X_BO),
-        execution: ExecutionJson::of(&log, &grasps),
+        X_BO: rows4(&o.located.X_BO),
+        execution: ExecutionJson::of(&log, grasps),
         placement,
         error: result.as_ref().err().map(ToString::to_string),
     };
     Ok(Picked {
         plan,
-        plan_ms: outcome.plan_time_s * 1e3,
         plan_detail,
-        pick_ms: outcome.execute_time_s * 1e3,
         pick_detail,
         log,
         json,

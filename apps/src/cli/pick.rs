@@ -6,11 +6,11 @@ use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
 use std::time::Instant;
 
-use baxter_driver::{Arm, Robot, SimBaxter, SimConfig};
+use baxter_driver::{Arm, Robot};
 use baxter_pick::{
-    CubeInImage, GraspSource, HandCamera, KnownPose, ObjectPoseSource, PickError, PickGrasp,
-    PickOutcome, PickRun, PickSetup, PlaceTarget, PoseOrigin, TfFrame, pick, pick_on, sim_object,
-    summarize,
+    CubeInImage, GraspSource, GraspTrial, HandCamera, KnownPose, ObjectPoseSource, PickError,
+    PickFailure, PickReport, PickRun, PickSetup, PlaceTarget, PoseOrigin, TfFrame,
+    each_grasp_alone, pick_and_relocate, pick_in_sim, sim_with_object, summarize,
 };
 use clap::ArgGroup;
 use cube_vision::{ColorTarget, LocateConfig};
@@ -380,28 +380,6 @@ fn setup(args: &Args, table_z: f64) -> Result<PickSetup, AppError> {
     Ok(s)
 }
 
-/// A simulated Baxter with the table at `table_z` and the object, enabled; returns the robot
-/// and the object's index.
-///
-/// # Errors
-/// [`PickError::Sim`] when the simulation refuses the scene.
-pub fn sim_with_object(
-    name: &str,
-    mesh: &MeshSurface,
-    X_BO: Isometry3<f64>,
-    table_z: f64,
-    seed: u64,
-) -> Result<(SimBaxter, usize), PickError> {
-    let mut sim = SimBaxter::new(SimConfig {
-        table_top_z: table_z,
-        ..SimConfig::default()
-    })?;
-    let id = sim.add_object(sim_object(name, mesh, X_BO, 4000, seed))?;
-    sim.enable()
-        .map_err(|e| PickError::before_motion("enable", e))?;
-    Ok((sim, id))
-}
-
 /// `flag` needs the ROS backend: bad input saying what to use with the simulation.
 fn needs_ros(flag: &str) -> AppError {
     AppError::BadInput(format!(
@@ -454,75 +432,20 @@ pub fn ros_connect(args: &Args) -> RosConnect {
     }
 }
 
-/// What the execution stage produced, on either backend.
-struct Outcome {
-    outcome: PickOutcome,
-    /// The object's pose after the pick, where known (sim; ROS with --tf-frame).
-    final_X_BO: Option<Isometry3<f64>>,
-    /// Why the final pose could not be read (ROS).
-    final_error: Option<PickError>,
-    each: Option<Vec<EachJson>>,
-}
-
-/// The pick on a connected robot; with --tf-frame the object's final pose is read again.
-#[cfg_attr(not(feature = "ros"), allow(dead_code))]
-fn run_on_robot(
-    robot: &mut dyn Robot,
-    args: &Args,
-    mesh: &MeshSurface,
-    setup: &PickSetup,
-    X_BO: &Isometry3<f64>,
-    grasps: &GraspSource,
-) -> Result<Outcome, AppError> {
-    let outcome = pick(robot, mesh, X_BO, setup, grasps).map_err(app_error)?;
-    let (mut final_X_BO, mut final_error) = (None, None);
-    let placed = outcome.run.as_ref().is_some_and(|r| r.result.is_ok());
-    if let (Some(frame), true) = (&args.tf_frame, placed) {
-        let mut again = TfFrame {
-            frame: frame.clone(),
-            timeout_s: args.tf_timeout,
-        };
-        match again.locate(Some(robot), mesh) {
-            Ok(l) => final_X_BO = Some(l.X_BO),
-            Err(e) => final_error = Some(e),
+impl From<&GraspTrial> for EachJson {
+    fn from(t: &GraspTrial) -> Self {
+        Self {
+            index: t.index,
+            placed: t.placed,
+            position_error_m: t.result.is_ok().then_some(t.position_error_m),
+            rejected: t.rejection.as_ref().map(|why| rejected_json(t.index, why)),
+            error: t.result.as_ref().err().map(ToString::to_string),
         }
     }
-    Ok(Outcome {
-        outcome,
-        final_X_BO,
-        final_error,
-        each: None,
-    })
 }
 
-/// Each grasp alone in a fresh simulation (`--each-grasp`).
-fn each_grasp(
-    args: &Args,
-    name: &str,
-    mesh: &MeshSurface,
-    X_BO: Isometry3<f64>,
-    setup: &PickSetup,
-    grasps: &[PickGrasp],
-) -> Result<Vec<EachJson>, AppError> {
-    let mut v = Vec::new();
-    for (k, g) in grasps.iter().enumerate() {
-        let (mut robot, id) =
-            sim_with_object(name, mesh, X_BO, setup.table_z, args.model.seed).map_err(app_error)?;
-        let r = pick_on(&mut robot, setup, &X_BO, std::slice::from_ref(g)).map_err(app_error)?;
-        let fin = robot.objects()[id].X_BO;
-        let err = (fin.translation.vector - r.target_X_BO.translation.vector).norm();
-        v.push(EachJson {
-            index: k,
-            placed: r.result.is_ok() && err <= args.place_tolerance,
-            position_error_m: r.result.is_ok().then_some(err),
-            rejected: r.log.rejected.first().map(|(_, why)| rejected_json(k, why)),
-            error: r.result.as_ref().err().map(ToString::to_string),
-        });
-    }
-    Ok(v)
-}
-
-/// The pick in simulation (and each grasp alone with --each-grasp).
+/// The pick in simulation, with the object in the simulation's scene (and each grasp alone in
+/// a fresh simulation with --each-grasp).
 fn run_on_sim(
     args: &Args,
     name: &str,
@@ -530,9 +453,9 @@ fn run_on_sim(
     X_BO: Isometry3<f64>,
     setup: &PickSetup,
     grasps: &GraspSource,
-) -> Result<Outcome, AppError> {
-    let (sim, id) =
-        sim_with_object(name, mesh, X_BO, setup.table_z, args.model.seed).map_err(app_error)?;
+) -> Result<(PickReport, Option<Vec<EachJson>>), AppError> {
+    let seed = args.model.seed;
+    let (sim, id) = sim_with_object(name, mesh, X_BO, setup.table_z, seed).map_err(app_error)?;
     #[cfg(feature = "testing")]
     let mut robot = {
         let mut r = baxter_pick::testing::FaultySim::new(sim);
@@ -545,22 +468,18 @@ fn run_on_sim(
     };
     #[cfg(not(feature = "testing"))]
     let mut robot = sim;
-    let outcome = pick(&mut robot, mesh, &X_BO, setup, grasps).map_err(app_error)?;
-    #[cfg(feature = "testing")]
-    let sim = &robot.sim;
-    #[cfg(not(feature = "testing"))]
-    let sim = &robot;
-    let final_X_BO = Some(sim.objects()[id].X_BO);
-    let each = match (args.each_grasp, &outcome.run) {
-        (true, Some(_)) => Some(each_grasp(args, name, mesh, X_BO, setup, &outcome.grasps)?),
+    let report = pick_in_sim(&mut robot, id, mesh, &X_BO, setup, grasps).map_err(app_error)?;
+    let each = match (args.each_grasp, &report.outcome.run) {
+        (true, Some(_)) => {
+            let grasps = &report.outcome.grasps;
+            let trials =
+                each_grasp_alone(name, mesh, X_BO, setup, grasps, seed, args.place_tolerance)
+                    .map_err(app_error)?;
+            Some(trials.iter().map(EachJson::from).collect())
+        }
         _ => None,
     };
-    Ok(Outcome {
-        outcome,
-        final_X_BO,
-        final_error: None,
-        each,
-    })
+    Ok((report, each))
 }
 
 /// Runs `pick`.
@@ -629,16 +548,22 @@ pub fn run(args: Args) -> Result<(), AppError> {
         GraspSource::Given(_) => None,
     };
 
-    // Over ROS the reach check sees the real robot's other arm.
-    let Outcome {
-        outcome,
-        final_X_BO,
-        final_error,
-        each,
-    } = match live {
-        Some(robot) => run_on_robot(robot, &args, &mesh, &setup, &X_BO, &grasps)?,
+    // Over ROS the reach check sees the real robot's other arm; --tf-frame reads the object
+    // again after the place.
+    let (report, each) = match live {
+        Some(robot) => {
+            let mut again = args.tf_frame.as_ref().map(|frame| TfFrame {
+                frame: frame.clone(),
+                timeout_s: args.tf_timeout,
+            });
+            let again = again.as_mut().map(|s| s as &mut dyn ObjectPoseSource);
+            let report = pick_and_relocate(robot, &mesh, &X_BO, &setup, &grasps, again)
+                .map_err(app_error)?;
+            (report, None)
+        }
         None => run_on_sim(&args, &name, &mesh, X_BO, &setup, &grasps)?,
     };
+    let outcome = &report.outcome;
     let plan_message = match (&outcome.plan, plan_cfg) {
         (Some(result), Some(cfg)) => {
             let msg = stop_message(result, cfg);
@@ -649,66 +574,37 @@ pub fn run(args: Args) -> Result<(), AppError> {
         }
         _ => None,
     };
-    let grasps_ms = outcome.plan_time_s * 1e3;
-    let execute_ms = outcome.execute_time_s * 1e3;
-    let timing = |total: f64| {
-        (!args.output.no_timing).then_some(PickTimingJson {
-            inputs: inputs_ms,
-            grasps: grasps_ms,
-            execute: execute_ms,
-            total,
-        })
-    };
-
-    let Some(run) = outcome.run else {
-        // Planning found nothing, so nothing was tried: the report still goes out, with why.
-        let (Some(result), Some(cfg)) = (&outcome.plan, plan_cfg) else {
+    // Planning found nothing, so nothing was tried: the report still goes out, with why.
+    let no_grasps = match (&outcome.run, &outcome.plan, plan_cfg) {
+        (Some(_), _, _) => None,
+        (None, Some(result), Some(cfg)) => Some(PickError::NoGrasps {
+            object: args.model.mesh.display().to_string(),
+            reason: format!(
+                "{}; {}",
+                plan_message.clone().unwrap_or_default(),
+                no_grasp_hint(result, cfg, &mesh)
+            ),
+        }),
+        (None, _, _) => {
             return Err(AppError::Failure(
                 "baxter-pick returned no run for given grasps".into(),
             ));
-        };
-        let msg = plan_message.clone().unwrap_or_default();
-        let error = PickError::NoGrasps {
-            object: args.model.mesh.display().to_string(),
-            reason: format!("{msg}; {}", no_grasp_hint(result, cfg, &mesh)),
-        };
-        args.output.write_json(&PickJson {
-            backend: args.backend.name(),
-            arm: setup.arm.name(),
-            mesh: args.model.mesh.display().to_string(),
-            pose_source,
-            X_BO: rows4(&X_BO),
-            table_z,
-            grasps_source: "planned",
-            grasp_count: 0,
-            plan_message,
-            sequence: SequenceJson::of(&setup, &setup.sequence.target_X_BO(&X_BO)),
-            execution: ExecutionJson::default(),
-            placement: None,
-            each_grasp: None,
-            success: false,
-            error: Some(error.to_string()),
-            timing_ms: timing(t0.elapsed().as_secs_f64() * 1e3),
-        })?;
-        return Err(app_error(error));
+        }
     };
-    let grasps = outcome.grasps;
-
-    let placement = final_X_BO
-        .as_ref()
-        .map(|fin| PlacementJson::of(fin, &run.target_X_BO, args.place_tolerance));
-    let placed = placement.as_ref().is_none_or(|p| p.placed_within_tolerance);
-    let success = run.result.is_ok() && final_error.is_none() && placed;
-    let error = match (&run.result, &final_error, &placement) {
-        (Err(e), _, _) => Some(e.to_string()),
-        (Ok(_), Some(e), _) => Some(format!("after the place: {e}")),
-        (Ok(_), None, Some(p)) if !p.placed_within_tolerance => Some(format!(
-            "the object ended {:.1} mm from its target, more than the {:.1} mm tolerance",
-            p.position_error_m * 1e3,
-            args.place_tolerance * 1e3
-        )),
-        _ => None,
+    let placement = report.placement(args.place_tolerance);
+    let verdict = report.verdict(args.place_tolerance);
+    let error = match (&no_grasps, &verdict) {
+        (Some(e), _) => Some(e.to_string()),
+        (None, Err(f)) => Some(f.to_string()),
+        (None, Ok(())) => None,
     };
+    let PickReport {
+        outcome,
+        final_X_BO,
+        ..
+    } = report;
+    let run = outcome.run.as_ref();
+    let target_X_BO = run.map_or_else(|| setup.sequence.target_X_BO(&X_BO), |r| r.target_X_BO);
     let json = PickJson {
         backend: args.backend.name(),
         arm: setup.arm.name(),
@@ -717,17 +613,31 @@ pub fn run(args: Args) -> Result<(), AppError> {
         X_BO: rows4(&X_BO),
         table_z,
         grasps_source,
-        grasp_count: grasps.len(),
+        grasp_count: outcome.grasps.len(),
         plan_message,
-        sequence: SequenceJson::of(&setup, &run.target_X_BO),
-        execution: ExecutionJson::of(&run.log, &grasps),
-        placement,
+        sequence: SequenceJson::of(&setup, &target_X_BO),
+        execution: run.map_or_else(ExecutionJson::default, |r| {
+            ExecutionJson::of(&r.log, &outcome.grasps)
+        }),
+        placement: placement.as_ref().map(PlacementJson::from),
         each_grasp: each,
-        success,
+        // Completed, the final pose (where known) read and within tolerance.
+        success: error.is_none(),
         error: error.clone(),
-        timing_ms: timing(t0.elapsed().as_secs_f64() * 1e3),
+        timing_ms: (!args.output.no_timing).then(|| PickTimingJson {
+            inputs: inputs_ms,
+            grasps: outcome.plan_time_s * 1e3,
+            execute: outcome.execute_time_s * 1e3,
+            total: t0.elapsed().as_secs_f64() * 1e3,
+        }),
     };
     args.output.write_json(&json)?;
+    if let Some(e) = no_grasps {
+        return Err(app_error(e));
+    }
+    let Some(run) = outcome.run else {
+        return Err(AppError::Failure("a pick with grasps has a run".into()));
+    };
     if let Some(path) = &args.svg {
         let model = baxter_driver::BaxterModel::new()
             .map_err(|e| AppError::Failure(format!("robot model: {e}")))?;
@@ -754,13 +664,10 @@ pub fn run(args: Args) -> Result<(), AppError> {
         })?;
     }
     args.output.summary(&summary(&json, &run));
-    match (run.result, final_error) {
-        (Err(e), _) => Err(app_error(e)),
-        (Ok(_), Some(e)) => Err(app_error(e)),
-        (Ok(_), None) => match error {
-            Some(m) => Err(AppError::NoFeasible(m)),
-            None => Ok(()),
-        },
+    match verdict {
+        Ok(()) => Ok(()),
+        Err(PickFailure::Pick(e) | PickFailure::Relocate(e)) => Err(app_error(e)),
+        Err(f) => Err(AppError::NoFeasible(f.to_string())),
     }
 }
 

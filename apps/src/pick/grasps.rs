@@ -3,7 +3,7 @@
 use baxter_pick::PickGrasp;
 use serde::Deserialize;
 
-use super::pose::{MatrixJson, rigid_from_row_major};
+use super::pose::MatrixJson;
 
 #[derive(Debug, Deserialize)]
 #[allow(non_snake_case)]
@@ -45,8 +45,8 @@ pub fn parse_grasps_json(text: &str) -> Result<Vec<PickGrasp>, String> {
                 .X_OG
                 .row_major()
                 .map_err(|m| format!("grasp #{}: X_OG: {m}", i + 1))?;
-            let X_OG =
-                rigid_from_row_major(&m).map_err(|m| format!("grasp #{}: X_OG: {m}", i + 1))?;
+            let X_OG = baxter_pick::rigid_from_row_major(&m)
+                .map_err(|m| format!("grasp #{}: X_OG: {m}", i + 1))?;
             if let Some(w) = e.width
                 && !(w.is_finite() && w >= 0.0)
             {

@@ -5,7 +5,7 @@
 //! - `{"position": [x, y, z], "quaternion_xyzw": [x, y, z, w]}` (m; a unit quaternion to 1e-3,
 //!   renormalised).
 
-use nalgebra::{Isometry3, Matrix3, Matrix4, Quaternion, Rotation3, Translation3, UnitQuaternion};
+use nalgebra::Isometry3;
 use serde::Deserialize;
 
 /// A 4x4 matrix written flat (16 numbers, row-major) or as 4 rows of 4.
@@ -39,38 +39,6 @@ impl MatrixJson {
     }
 }
 
-/// A rigid transform from 16 row-major numbers: finite, bottom row `0 0 0 1`, rotation block
-/// orthonormal to 1e-6 with determinant +1 (then re-orthonormalised).
-///
-/// # Errors
-/// A message saying which condition fails.
-pub fn rigid_from_row_major(m: &[f64]) -> Result<Isometry3<f64>, String> {
-    if m.len() != 16 {
-        return Err(format!("expected 16 numbers, got {}", m.len()));
-    }
-    if let Some(i) = m.iter().position(|v| !v.is_finite()) {
-        return Err(format!("entry {i} is {}, expected a finite number", m[i]));
-    }
-    let h = Matrix4::from_row_slice(m);
-    let bottom = [h[(3, 0)], h[(3, 1)], h[(3, 2)], h[(3, 3)]];
-    if bottom != [0.0, 0.0, 0.0, 1.0] {
-        return Err(format!("bottom row is {bottom:?}, expected [0, 0, 0, 1]"));
-    }
-    let r: Matrix3<f64> = h.fixed_view::<3, 3>(0, 0).into_owned();
-    let err = (r.transpose() * r - Matrix3::identity()).abs().max();
-    if err > 1e-6 || r.determinant() < 0.0 {
-        return Err(format!(
-            "rotation block is not a rotation (orthonormality error {err:.2e}, det {:.6}); expected error <= 1e-6 and det +1",
-            r.determinant()
-        ));
-    }
-    let rot = UnitQuaternion::from_rotation_matrix(&Rotation3::from_matrix_unchecked(r));
-    Ok(Isometry3::from_parts(
-        Translation3::new(h[(0, 3)], h[(1, 3)], h[(2, 3)]),
-        rot,
-    ))
-}
-
 #[derive(Debug, Deserialize)]
 #[serde(deny_unknown_fields)]
 #[allow(non_snake_case)]
@@ -92,31 +60,11 @@ pub fn parse_pose_json(text: &str) -> Result<Isometry3<f64>, String> {
     })?;
     match (p.X_BO, p.position, p.quaternion_xyzw) {
         (Some(m), None, None) => {
-            rigid_from_row_major(&m.row_major().map_err(|e| format!("X_BO: {e}"))?)
+            baxter_pick::rigid_from_row_major(&m.row_major().map_err(|e| format!("X_BO: {e}"))?)
                 .map_err(|e| format!("X_BO: {e}"))
         }
         (None, Some(pos), Some(q)) => {
-            if pos.len() != 3 || pos.iter().any(|v| !v.is_finite()) {
-                return Err(format!(
-                    "position must be 3 finite numbers (m), got {pos:?}"
-                ));
-            }
-            if q.len() != 4 || q.iter().any(|v| !v.is_finite()) {
-                return Err(format!(
-                    "quaternion_xyzw must be 4 finite numbers, got {q:?}"
-                ));
-            }
-            let quat = Quaternion::new(q[3], q[0], q[1], q[2]);
-            let n = quat.norm();
-            if (n - 1.0).abs() > 1e-3 {
-                return Err(format!(
-                    "quaternion_xyzw has norm {n:.6}, expected a unit quaternion (to 1e-3)"
-                ));
-            }
-            Ok(Isometry3::from_parts(
-                Translation3::new(pos[0], pos[1], pos[2]),
-                UnitQuaternion::from_quaternion(quat),
-            ))
+            baxter_pick::pose_from_position_quaternion(&pos, &q).map_err(|e| e.to_string())
         }
         _ => Err("give either X_BO alone, or position and quaternion_xyzw together".to_string()),
     }

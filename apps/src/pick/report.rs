@@ -6,6 +6,7 @@ use serde::Serialize;
 use crate::cli::json::rows4;
 use baxter_pick::ExecutionLog;
 use baxter_pick::PickGrasp;
+use baxter_pick::Placement;
 use baxter_pick::Rejection;
 
 /// The grasp that completed.
@@ -99,14 +100,19 @@ pub struct PlacementJson {
 impl PlacementJson {
     /// Compares the final pose with the target.
     pub fn of(final_X_BO: &Isometry3<f64>, target_X_BO: &Isometry3<f64>, tolerance_m: f64) -> Self {
-        let d = (final_X_BO.translation.vector - target_X_BO.translation.vector).norm();
+        Self::from(&Placement::of(final_X_BO, target_X_BO, tolerance_m))
+    }
+}
+
+impl From<&Placement> for PlacementJson {
+    fn from(p: &Placement) -> Self {
         Self {
-            final_X_BO: rows4(final_X_BO),
-            target_X_BO: rows4(target_X_BO),
-            position_error_m: d,
-            angle_error_rad: final_X_BO.rotation.angle_to(&target_X_BO.rotation),
-            tolerance_m,
-            placed_within_tolerance: d <= tolerance_m,
+            final_X_BO: rows4(&p.final_X_BO),
+            target_X_BO: rows4(&p.target_X_BO),
+            position_error_m: p.position_error_m,
+            angle_error_rad: p.angle_error_rad,
+            tolerance_m: p.tolerance_m,
+            placed_within_tolerance: p.placed_within_tolerance,
         }
     }
 }
