@@ -9,6 +9,7 @@
 
 #![allow(non_snake_case)]
 
+use std::io::Read;
 use std::path::{Path, PathBuf};
 use std::process::{Command, Stdio};
 use std::sync::Arc;
@@ -241,10 +242,13 @@ fn ros_missing_frame_and_lost_stand_in_are_typed_errors() {
     // Kill it once the arm is moving: half a second of joint commands streamed at 100 Hz.
     let t0 = Instant::now();
     while commands_seen(&listener) < 50 {
-        assert!(
-            pick.try_wait().unwrap().is_none(),
-            "the pick ended before the arm moved"
-        );
+        if let Some(status) = pick.try_wait().unwrap() {
+            let mut stderr = String::new();
+            if let Some(mut e) = pick.stderr.take() {
+                e.read_to_string(&mut stderr).unwrap();
+            }
+            panic!("the pick ended ({status}) before the arm moved: {stderr}");
+        }
         assert!(
             t0.elapsed() < Duration::from_secs(40),
             "no joint commands within 40 s"
