@@ -12,13 +12,13 @@ use serde::Serialize;
 
 use super::choices::{MetricArg, plan_error_message};
 use super::json::{MeshReportJson, p3};
-use super::plan::{Defaults, PlannerArgs, config, no_grasp_hint, stop_message};
+use super::plan::{PlannerArgs, config, no_grasp_hint};
 use super::progress::Bars;
 use super::simulate::ColliderArg;
 use super::{ModelArgs, OutputArgs, load_mesh};
 use crate::error::AppError;
 use grasp_metrics::GraspMetric;
-use grasp_planner::{Comparison, PlanConfig, compare, sub_seed};
+use grasp_planner::{BoundDefaults, Comparison, PlanConfig, compare, sub_seed};
 
 /// Arguments of `compare`.
 #[derive(Debug, clap::Args)]
@@ -156,7 +156,7 @@ pub fn run(args: Args) -> Result<(), AppError> {
         &args.model,
         &args.planner,
         MetricArg::RobustForceClosure,
-        Defaults::Course,
+        BoundDefaults::Course,
     )?;
     let mesh = load_mesh(&args.model)?;
     let object = args
@@ -180,7 +180,7 @@ pub fn run(args: Args) -> Result<(), AppError> {
     // Why the last metric found nothing (the candidates, and so the reason, are the same for all).
     let mut hint = String::new();
     for (&name, run) in names.iter().zip(&cmp.runs) {
-        stops.insert(name, stop_message(&run.result, &run.config));
+        stops.insert(name, run.result.stop_message(&run.config));
         if run.result.grasps.is_empty() {
             hint = no_grasp_hint(&run.result, &run.config, &mesh);
         }

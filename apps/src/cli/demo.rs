@@ -16,7 +16,6 @@ use nalgebra::{Isometry3, Point3};
 use serde::Serialize;
 
 use super::json::rows4;
-use super::plan::stop_message;
 use super::svg::plan_picture;
 use crate::error::AppError;
 use crate::pick::app_error;
@@ -346,7 +345,7 @@ fn report_object<'a>(o: &'a DemoObject, setup: &PickSetup) -> Result<Picked<'a>,
         .plan
         .as_ref()
         .ok_or_else(|| AppError::Failure("planned grasps carry their plan".into()))?;
-    let mut plan_detail = stop_message(plan, &o.config);
+    let mut plan_detail = plan.stop_message(&o.config);
     if let Some(note) = &outcome.reach_note {
         plan_detail = format!("{plan_detail}; {note}");
     }

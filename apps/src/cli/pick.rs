@@ -20,7 +20,7 @@ use serde::Serialize;
 
 use super::choices::MetricArg;
 use super::json::rows4;
-use super::plan::{Defaults, PlannerArgs, config, no_grasp_hint, stop_message};
+use super::plan::{PlannerArgs, config, no_grasp_hint};
 use super::{ModelArgs, OutputArgs, load_mesh};
 use crate::error::AppError;
 use crate::inputs::object_name;
@@ -535,7 +535,12 @@ pub fn run(args: Args) -> Result<(), AppError> {
             (GraspSource::Given(g), "file")
         }
         None => {
-            let (cfg, _) = config(&args.model, &args.planner, args.metric, Defaults::Physical)?;
+            let (cfg, _) = config(
+                &args.model,
+                &args.planner,
+                args.metric,
+                grasp_planner::BoundDefaults::Physical,
+            )?;
             let source = GraspSource::Plan {
                 config: Box::new(cfg),
                 reach_check: !args.no_reach_check,
@@ -566,7 +571,7 @@ pub fn run(args: Args) -> Result<(), AppError> {
     let outcome = &report.outcome;
     let plan_message = match (&outcome.plan, plan_cfg) {
         (Some(result), Some(cfg)) => {
-            let msg = stop_message(result, cfg);
+            let msg = result.stop_message(cfg);
             Some(match &outcome.reach_note {
                 Some(note) => format!("{msg}; {note}"),
                 None => msg,

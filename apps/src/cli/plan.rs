@@ -14,7 +14,9 @@ use super::progress::Bars;
 use super::{ModelArgs, OutputArgs, load_mesh};
 use crate::error::AppError;
 use grasp_metrics::GraspMetric;
-use grasp_planner::{Bounds, NoGraspReason, PlanConfig, PlanResult, normalization_rule, plan};
+use grasp_planner::{
+    BoundDefaults, Bounds, NoGraspReason, PlanConfig, PlanResult, normalization_rule, plan,
+};
 
 /// Arguments of `plan`.
 #[derive(Debug, clap::Args)]
@@ -114,9 +116,6 @@ impl Fingers {
         }
     }
 }
-
-/// Which defaults fill the planner flags a user left out (`compare`: the course's).
-pub use grasp_planner::BoundDefaults as Defaults;
 
 /// Every parameter used.
 #[derive(Debug, Serialize)]
@@ -235,7 +234,7 @@ pub fn config(
     m: &ModelArgs,
     pa: &PlannerArgs,
     metric: MetricArg,
-    defaults: Defaults,
+    defaults: BoundDefaults,
 ) -> Result<(PlanConfig, bool), AppError> {
     // Every command checks the mass, not only the gravity metric's: one convention for --mass.
     if !(m.mass.is_finite() && m.mass > 0.0) {
@@ -269,12 +268,6 @@ pub fn config(
     cfg.check_depth = pa.check_depth.depth();
     cfg.seed = m.seed;
     Ok((cfg, widened))
-}
-
-/// The stop reason in words (grasp-planner's [`PlanResult::stop_message`]; `pick` and `demo`
-/// call it here).
-pub fn stop_message(result: &PlanResult, cfg: &PlanConfig) -> String {
-    result.stop_message(cfg)
 }
 
 /// What a person can change when no grasp was found: grasp-planner's
@@ -331,7 +324,12 @@ pub fn no_grasp_hint(
 /// feasible (the JSON is still written), [`AppError::Failure`] for output errors.
 pub fn run(args: Args) -> Result<(), AppError> {
     let t0 = Instant::now();
-    let (cfg, widened) = config(&args.model, &args.planner, args.metric, Defaults::Physical)?;
+    let (cfg, widened) = config(
+        &args.model,
+        &args.planner,
+        args.metric,
+        BoundDefaults::Physical,
+    )?;
     let mesh = load_mesh(&args.model)?;
     let load_ms = t0.elapsed().as_secs_f64() * 1e3;
     let bars = Bars::new(args.output.quiet);
@@ -352,7 +350,7 @@ pub fn run(args: Args) -> Result<(), AppError> {
             })?;
         }
     }
-    let message = stop_message(&result, &cfg);
+    let message = result.stop_message(&cfg);
     let mut warnings = result.warnings.clone();
     if widened {
         warnings.insert(
