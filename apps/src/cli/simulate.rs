@@ -8,9 +8,7 @@ use grasp_sim::{
 };
 use gripper_collision::ParallelGripper;
 use mesh_sampling::{LoadOptions, MeshSurface, RepairOptions};
-use nalgebra::{Isometry3, Matrix3, Rotation3, Translation3, UnitQuaternion, Vector3};
 use serde::Serialize;
-use serde_json::Value;
 
 use super::OutputArgs;
 use crate::error::AppError;
@@ -153,63 +151,18 @@ fn read_grasps(path: &PathBuf) -> Result<Vec<SimGrasp>, AppError> {
     parse_grasps(&text).map_err(|m| bad(format!("--grasps {name}: {m}")))
 }
 
-/// Parses `grasps[i].X_OG` (4x4, rows) and `grasps[i].width` from the text of a `plan --json`
-/// file; the message names the bad grasp and field.
+/// The grasps of a `plan --json` file (or a bare list) as `pick --grasps` reads them, each of
+/// which must give its contact distance `width`; the message names the bad grasp and field.
 pub fn parse_grasps(text: &str) -> Result<Vec<SimGrasp>, String> {
-    let root: Value = serde_json::from_str(text).map_err(|e| format!("not JSON: {e}"))?;
-    let list = root
-        .get("grasps")
-        .and_then(Value::as_array)
-        .ok_or_else(|| {
-            "expected an object with a `grasps` array (the output of `plan --json`)".to_string()
-        })?;
-    if list.is_empty() {
-        return Err("the `grasps` array is empty".to_string());
-    }
-    list.iter()
+    let grasps = crate::pick::grasps::parse_grasps_json(text)?;
+    grasps
+        .iter()
         .enumerate()
         .map(|(i, g)| {
-            let field = |what: &str| format!("grasps[{i}].{what}");
             let width = g
-                .get("width")
-                .and_then(Value::as_f64)
-                .ok_or_else(|| format!("{}: expected a number (m)", field("width")))?;
-            let rows = g
-                .get("X_OG")
-                .and_then(Value::as_array)
-                .filter(|r| r.len() >= 3)
-                .ok_or_else(|| format!("{}: expected a 4x4 array of rows", field("X_OG")))?;
-            let mut m = [[0.0; 4]; 3];
-            for (r, row) in rows.iter().take(3).enumerate() {
-                let row = row
-                    .as_array()
-                    .filter(|row| row.len() == 4)
-                    .ok_or_else(|| format!("{}: row {r} must have 4 numbers", field("X_OG")))?;
-                for (c, v) in row.iter().enumerate() {
-                    m[r][c] = v.as_f64().ok_or_else(|| {
-                        format!("{}: entry ({r}, {c}) is not a number", field("X_OG"))
-                    })?;
-                }
-            }
-            let R = Matrix3::from_fn(|r, c| m[r][c]);
-            if m.iter().flatten().any(|v| !v.is_finite()) {
-                return Err(format!("{}: every entry must be finite", field("X_OG")));
-            }
-            // Planner frames are orthonormal to rounding; reject anything that is not a rotation.
-            // Written so that a NaN (entries near f64::MAX overflow to one) is rejected too.
-            let orthonormal = (R.transpose() * R - Matrix3::identity()).norm() <= 1e-6;
-            if !(orthonormal && R.determinant() > 0.0) {
-                return Err(format!(
-                    "{}: the 3x3 block is not a rotation",
-                    field("X_OG")
-                ));
-            }
-            let rotation = UnitQuaternion::from_rotation_matrix(&Rotation3::from_matrix(&R));
-            let X_OG = Isometry3::from_parts(
-                Translation3::from(Vector3::new(m[0][3], m[1][3], m[2][3])),
-                rotation,
-            );
-            SimGrasp::new(X_OG, width).map_err(|e| format!("{}: {e}", field("X_OG")))
+                .width
+                .ok_or_else(|| format!("grasp #{}: width: expected a number (m)", i + 1))?;
+            SimGrasp::new(g.X_OG, width).map_err(|e| format!("grasp #{}: {e}", i + 1))
         })
         .collect()
 }

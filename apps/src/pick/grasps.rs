@@ -29,7 +29,7 @@ enum GraspsFile {
 /// A message naming the bad grasp and what was expected.
 pub fn parse_grasps_json(text: &str) -> Result<Vec<PickGrasp>, String> {
     let file: GraspsFile = serde_json::from_str(text).map_err(|e| {
-        format!("expected the planner's JSON ({{\"grasps\": [{{\"X_OG\": ..., \"width\": ...}}]}}) or a list of grasps: {e}")
+        format!("expected the planner's JSON (an object with a `grasps` array: {{\"grasps\": [{{\"X_OG\": ..., \"width\": ...}}]}}) or a list of grasps: {e}")
     })?;
     let entries = match file {
         GraspsFile::Plan { grasps } | GraspsFile::List(grasps) => grasps,
