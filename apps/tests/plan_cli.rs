@@ -709,7 +709,11 @@ fn compare_simulate_correlates_every_metric_with_physics_trials() {
     let table = v["table"].as_array().unwrap();
     let sim = &v["simulation"];
     assert_eq!(sim["trials"], 4);
-    assert_eq!(sim["collider"], "decomposition");
+    // The nozzle's decomposition fills its hollows (volume ratio 1.7): the default collider
+    // is then the exact mesh, and the report says why.
+    assert_eq!(sim["collider"], "mesh");
+    let note = sim["collider_note"].as_str().unwrap();
+    assert!(note.contains("volume ratio 1.") && note.contains("> 1.1"), "{note}");
     assert_eq!(f(&sim["mass"]), 0.25);
     // Rows of the same contacts share one simulation; distinct grasps are counted once.
     let mut distinct: Vec<(&Value, &Value)> = Vec::new();

@@ -10,8 +10,10 @@
 //! - **Object** ([`ObjectModel`]): a closed mesh from `mesh-sampling` with a convex
 //!   decomposition ([`ColliderChoice::Decomposition`], VHACD at resolution 64, fast, fills
 //!   hollows: see [`DecompositionReport::volume_ratio`]) or the exact triangle mesh
-//!   ([`ColliderChoice::Mesh`], 3-20x slower), or a [`Primitive`] for known shapes. Mass
-//!   centre and inertia always come from the exact solid.
+//!   ([`ColliderChoice::Mesh`], 3-20x slower), or the first unless it fills more than
+//!   [`AUTO_MAX_VOLUME_RATIO`] of the mesh's volume, then the second
+//!   ([`ColliderChoice::Auto`], what a judge of grasps on hollow objects needs), or a
+//!   [`Primitive`] for known shapes. Mass centre and inertia always come from the exact solid.
 //! - **Gripper**: a kinematic palm with its own collider; two dynamic fingers on prismatic
 //!   joints, each driven by a velocity motor limited to [`Actuation::grip_force`] (30 N)
 //!   with a damping factor of 1e6, so the force limit is the real one; a spring-damper holds
@@ -83,8 +85,8 @@ mod trial;
 pub use error::SimError;
 pub use grasp::SimGrasp;
 pub use object::{
-    ColliderChoice, ColliderKind, DecompositionParams, DecompositionReport, MassSource,
-    ObjectModel, Primitive,
+    AUTO_MAX_VOLUME_RATIO, ColliderChoice, ColliderKind, DecompositionParams, DecompositionReport,
+    MassSource, ObjectModel, Primitive,
 };
 pub use protocol::{Actuation, Engine, Noise, Protocol};
 pub use stats::{RankCorrelation, spearman};

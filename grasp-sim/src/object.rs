@@ -20,7 +20,18 @@ pub enum ColliderChoice {
     Decomposition,
     /// The exact triangle mesh: faithful to concavities, 10-20x slower per trial.
     Mesh,
+    /// The decomposition, unless its [`DecompositionReport::volume_ratio`] exceeds
+    /// [`AUTO_MAX_VOLUME_RATIO`]: then it has filled hollows or pockets the fingers would
+    /// touch (the course nozzle's is 1.7), and the exact mesh is used instead. The model's
+    /// [`ObjectModel::kind`] says which, and [`ObjectModel::decomposition`] keeps the report
+    /// that decided.
+    Auto,
 }
+
+/// The largest decomposition volume ratio [`ColliderChoice::Auto`] accepts: 10 % more
+/// material than the mesh encloses, so that a few millimetres of filled pocket on a
+/// hand-sized object can already be where a finger lands.
+pub const AUTO_MAX_VOLUME_RATIO: f64 = 1.1;
 
 /// A known shape in the object frame O, centred at O's origin, for objects that are exactly a
 /// primitive (contacts are then exact and cheapest).
@@ -56,6 +67,17 @@ pub enum ColliderKind {
     Mesh,
     /// A primitive shape.
     Primitive,
+}
+
+impl ColliderKind {
+    /// `decomposition`, `mesh` or `primitive`.
+    pub fn name(self) -> &'static str {
+        match self {
+            Self::Decomposition => "decomposition",
+            Self::Mesh => "mesh",
+            Self::Primitive => "primitive",
+        }
+    }
 }
 
 /// VHACD settings for [`ColliderChoice::Decomposition`].
@@ -238,19 +260,15 @@ impl ObjectModel {
         }
         let vertices: Vec<Vector> = mesh.vertices().iter().map(point_to_rapier).collect();
         let triangles = mesh.triangles().to_vec();
-        let (shape, kind, decomposition) = match collider {
-            ColliderChoice::Mesh => {
-                let shape = SharedShape::trimesh_with_flags(
-                    vertices,
-                    triangles,
-                    TriMeshFlags::FIX_INTERNAL_EDGES,
-                )
+        let exact = |vertices: Vec<Vector>, triangles: Vec<[u32; 3]>| {
+            SharedShape::trimesh_with_flags(vertices, triangles, TriMeshFlags::FIX_INTERNAL_EDGES)
                 .map_err(|e| SimError::BadTriMesh {
                     reason: e.to_string(),
-                })?;
-                (shape, ColliderKind::Mesh, None)
-            }
-            ColliderChoice::Decomposition => {
+                })
+        };
+        let (shape, kind, decomposition) = match collider {
+            ColliderChoice::Mesh => (exact(vertices, triangles)?, ColliderKind::Mesh, None),
+            ColliderChoice::Decomposition | ColliderChoice::Auto => {
                 if params.resolution < 8 {
                     return Err(SimError::InvalidParameter {
                         name: "resolution",
@@ -299,11 +317,16 @@ impl ObjectModel {
                     mesh_volume: volume,
                     volume_ratio: parts_volume / volume,
                 };
-                (
-                    SharedShape::compound(parts),
-                    ColliderKind::Decomposition,
-                    Some(report),
-                )
+                if collider == ColliderChoice::Auto && report.volume_ratio > AUTO_MAX_VOLUME_RATIO
+                {
+                    (exact(vertices, triangles)?, ColliderKind::Mesh, Some(report))
+                } else {
+                    (
+                        SharedShape::compound(parts),
+                        ColliderKind::Decomposition,
+                        Some(report),
+                    )
+                }
             }
         };
         let bbox = &mesh.report().bounding_box;
@@ -382,8 +405,10 @@ impl ObjectModel {
         self.kind
     }
 
-    /// The decomposition's part count and volume ratio (`None` unless
-    /// [`ColliderKind::Decomposition`]).
+    /// The decomposition's part count and volume ratio, whenever one was computed: for
+    /// [`ColliderChoice::Decomposition`], and for [`ColliderChoice::Auto`] also when its ratio
+    /// sent the model to the exact mesh ([`ObjectModel::kind`] is then [`ColliderKind::Mesh`]).
+    /// `None` for [`ColliderChoice::Mesh`] and primitives.
     pub fn decomposition(&self) -> Option<&DecompositionReport> {
         self.decomposition.as_ref()
     }
@@ -429,6 +454,45 @@ mod tests {
         let mesh_model = ObjectModel::from_mesh(&mesh, ColliderChoice::Mesh).unwrap();
         assert!(mesh_model.decomposition().is_none());
         assert_eq!(mesh_model.kind(), ColliderKind::Mesh);
+    }
+
+    #[test]
+    fn auto_keeps_a_faithful_decomposition_and_replaces_one_that_fills_a_hollow() {
+        let solid = MeshSurface::from_raw(
+            shapes::cylinder(0.02, 0.06, 32).unwrap(),
+            &RepairOptions::default(),
+        )
+        .unwrap();
+        let kept = ObjectModel::from_mesh(&solid, ColliderChoice::Auto).unwrap();
+        assert_eq!(kept.kind(), ColliderKind::Decomposition);
+        assert!(kept.decomposition().unwrap().volume_ratio <= AUTO_MAX_VOLUME_RATIO);
+        // A cup: 4 mm walls round a 7 cm deep hollow that a decomposition tends to fill.
+        let profile = [
+            [0.0, 0.0],
+            [0.03, 0.0],
+            [0.03, 0.08],
+            [0.026, 0.08],
+            [0.026, 0.01],
+            [0.0, 0.01],
+        ];
+        let cup = MeshSurface::from_raw(
+            shapes::revolve(&profile, 48).unwrap(),
+            &RepairOptions::default(),
+        )
+        .unwrap();
+        let filled = ObjectModel::from_mesh(&cup, ColliderChoice::Decomposition).unwrap();
+        let ratio = filled.decomposition().unwrap().volume_ratio;
+        assert!(ratio > AUTO_MAX_VOLUME_RATIO, "the cup's ratio {ratio}");
+        let auto = ObjectModel::from_mesh(&cup, ColliderChoice::Auto).unwrap();
+        assert_eq!(auto.kind(), ColliderKind::Mesh);
+        assert_eq!(
+            (kept.kind().name(), auto.kind().name()),
+            ("decomposition", "mesh")
+        );
+        assert_eq!(auto.decomposition().unwrap().volume_ratio, ratio);
+        // Same mass model whichever collider: only the contact geometry changes.
+        assert_eq!(auto.p_OC(), filled.p_OC());
+        assert_eq!(auto.volume(), filled.volume());
     }
 
     #[test]

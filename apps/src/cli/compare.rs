@@ -14,7 +14,7 @@ use super::choices::{MetricArg, plan_error_message};
 use super::json::{MeshReportJson, p3};
 use super::plan::{PlannerArgs, config, no_grasp_hint};
 use super::progress::Bars;
-use super::simulate::ColliderArg;
+use super::simulate::{ColliderArg, collider_note};
 use super::{ModelArgs, OutputArgs, load_mesh};
 use crate::error::AppError;
 use grasp_metrics::GraspMetric;
@@ -35,7 +35,7 @@ pub struct Args {
     #[arg(long, default_value_t = 20)]
     pub trials: usize,
     /// Object collider of the trials with `--simulate`.
-    #[arg(long, value_enum, default_value = "decomposition")]
+    #[arg(long, value_enum, default_value = "auto")]
     pub collider: ColliderArg,
     #[command(flatten)]
     pub output: OutputArgs,
@@ -73,8 +73,11 @@ pub struct SimCorrelationJson {
 pub struct SimulationJson {
     /// Trials per grasp.
     pub trials: usize,
-    /// `"decomposition"` or `"mesh"`.
+    /// The collider the trials used: `"decomposition"` or `"mesh"`.
     pub collider: &'static str,
+    /// Why `--collider auto` used the exact mesh, when it did.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub collider_note: Option<String>,
     /// Object mass (kg), the same as the gravity metric's.
     pub mass: f64,
     /// Distinct grasps simulated (a grasp planned by several metrics runs once).
@@ -309,7 +312,8 @@ fn simulate_rows(
         .collect();
     Ok(SimulationJson {
         trials: args.trials,
-        collider: args.collider.name(),
+        collider: object.kind().name(),
+        collider_note: collider_note(&object),
         mass: args.model.mass,
         grasps: distinct.len(),
         correlations,
@@ -369,6 +373,9 @@ fn summary(out: &CompareJson) -> String {
              ({} distinct grasps, {} trials each, {} collider):",
             sim.grasps, sim.trials, sim.collider
         );
+        if let Some(note) = &sim.collider_note {
+            let _ = writeln!(s, "({note})");
+        }
         for (m, c) in &sim.correlations {
             match (c.rho, c.ci_95) {
                 (Some(rho), Some((lo, hi))) => {

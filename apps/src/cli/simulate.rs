@@ -3,7 +3,7 @@
 use std::path::PathBuf;
 
 use grasp_sim::{
-    ColliderChoice, DecompositionParams, MassSource, ObjectModel, Protocol, SimError, SimGrasp,
+    AUTO_MAX_VOLUME_RATIO, ColliderChoice, ColliderKind, DecompositionParams, MassSource, ObjectModel, Protocol, SimError, SimGrasp,
     TrialSummary, simulate,
 };
 use gripper_collision::ParallelGripper;
@@ -16,6 +16,9 @@ use crate::error::AppError;
 /// `--collider`.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
 pub enum ColliderArg {
+    /// The decomposition, unless it fills hollows (parts' volume over 1.1 times the mesh's),
+    /// then the exact mesh.
+    Auto,
     /// Convex decomposition (VHACD, resolution 64): fast, fills hollows.
     Decomposition,
     /// The exact triangle mesh: faithful, slower.
@@ -26,18 +29,23 @@ impl ColliderArg {
     /// The grasp-sim collider it selects.
     pub fn choice(self) -> ColliderChoice {
         match self {
+            Self::Auto => ColliderChoice::Auto,
             Self::Decomposition => ColliderChoice::Decomposition,
             Self::Mesh => ColliderChoice::Mesh,
         }
     }
+}
 
-    /// Its name on the command line and in JSON.
-    pub fn name(self) -> &'static str {
-        match self {
-            Self::Decomposition => "decomposition",
-            Self::Mesh => "mesh",
-        }
-    }
+/// Why the trials use the exact mesh although `--collider auto` asked for the decomposition
+/// first; `None` when they use what was asked for.
+pub fn collider_note(object: &ObjectModel) -> Option<String> {
+    let d = object.decomposition()?;
+    (object.kind() == ColliderKind::Mesh).then(|| {
+        format!(
+            "the convex decomposition fills hollows (volume ratio {:.3} > {AUTO_MAX_VOLUME_RATIO}), so the trials use the exact mesh collider",
+            d.volume_ratio
+        )
+    })
 }
 
 /// Flags of `simulate`.
@@ -56,7 +64,7 @@ pub struct Args {
     #[arg(long, default_value_t = 20)]
     pub trials: usize,
     /// Object collider.
-    #[arg(long, value_enum, default_value = "decomposition")]
+    #[arg(long, value_enum, default_value = "auto")]
     pub collider: ColliderArg,
     /// Object mass (kg), as given to `plan`.
     #[arg(long, default_value_t = super::DEFAULT_MASS, allow_negative_numbers = true)]
@@ -230,7 +238,7 @@ pub fn run(args: Args) -> Result<(), AppError> {
         )),
         e => bad(format!("--mesh {}: {e}", args.mesh.display())),
     })?;
-    let mut warnings = Vec::new();
+    let mut warnings: Vec<String> = collider_note(&object).into_iter().collect();
     if mass_from == MassFrom::Hull {
         warnings.push(format!(
             "mass centre and inertia from the convex hull of the mesh's vertices ({:.3e} m^3), not from the mesh{}",
@@ -289,7 +297,7 @@ pub fn run(args: Args) -> Result<(), AppError> {
     }
     let out = SimulateJson {
         mesh: args.mesh.display().to_string(),
-        collider: args.collider.name(),
+        collider: object.kind().name(),
         decomposition_volume_ratio: object.decomposition().map(|d| d.volume_ratio),
         decomposition_parts: object.decomposition().map(|d| d.parts),
         trials: args.trials,
