@@ -713,7 +713,10 @@ fn compare_simulate_correlates_every_metric_with_physics_trials() {
     // is then the exact mesh, and the report says why.
     assert_eq!(sim["collider"], "mesh");
     let note = sim["collider_note"].as_str().unwrap();
-    assert!(note.contains("volume ratio 1.") && note.contains("> 1.1"), "{note}");
+    assert!(
+        note.contains("volume ratio 1.") && note.contains("> 1.1"),
+        "{note}"
+    );
     assert_eq!(f(&sim["mass"]), 0.25);
     // Rows of the same contacts share one simulation; distinct grasps are counted once.
     let mut distinct: Vec<(&Value, &Value)> = Vec::new();

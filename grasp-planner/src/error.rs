@@ -95,6 +95,14 @@ pub enum PlanError {
         /// mesh-sampling's reason.
         source: QueryError,
     },
+    /// A jaw's closing ray was refused by the mesh query (the grasp pose is not finite).
+    #[error("closing jaw {jaw}: {source}")]
+    JawRay {
+        /// Which jaw (0 at G's -y, 1 at +y).
+        jaw: usize,
+        /// mesh-sampling's reason.
+        source: QueryError,
+    },
 }
 
 impl PlanError {

@@ -13,6 +13,12 @@
 //! pairs under many metrics ([`all_metrics`]); [`compare`] runs the course experiment (one plan
 //! per metric, every grasp under every metric, agreement on a common pool).
 //!
+//! From the gripper's side: [`close_jaws`] finds where Baxter's jaws, closing at a pose `X_OG`,
+//! touch the mesh; [`hold`] asks whether that grip holds (friction cones, and the weight and
+//! its torque about the contact line against the pads' friction); [`pfc`] is the probability
+//! that it holds under gripper pose error and friction uncertainty ([`PoseNoise`]), each
+//! perturbed pose closing the jaws anew.
+//!
 //! Frames: O is the object's mesh frame (z up, the table at the mesh's lowest z), G the grasp
 //! frame of [`gripper_collision::ContactPair::frame_O`] (z the approach, y the closing axis, origin
 //! at the contacts' midpoint). Units are SI (m, rad, kg).
@@ -47,6 +53,8 @@ mod config;
 mod error;
 mod evaluate;
 mod gripper;
+mod jaws;
+mod pfc;
 mod plan;
 mod progress;
 mod reach;
@@ -68,6 +76,8 @@ pub use evaluate::{MetricScore, PairScores, ProjectedPair, all_metrics, project_
 pub use gripper::{
     BoundDefaults, Bounds, TABLE_CLEARANCE, gripper_for, gripper_with, min_height_for,
 };
+pub use jaws::{JawClosure, JawContact, PAD_RAYS_ACROSS, PAD_RAYS_ALONG, close_jaws};
+pub use pfc::{Hold, HoldFailure, HoldModel, Pfc, PoseNoise, hold, pfc};
 pub use plan::{plan, plan_with};
 pub use progress::{NoProgress, Progress};
 pub use reach::{Reach, RollFilter};

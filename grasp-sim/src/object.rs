@@ -317,9 +317,12 @@ impl ObjectModel {
                     mesh_volume: volume,
                     volume_ratio: parts_volume / volume,
                 };
-                if collider == ColliderChoice::Auto && report.volume_ratio > AUTO_MAX_VOLUME_RATIO
-                {
-                    (exact(vertices, triangles)?, ColliderKind::Mesh, Some(report))
+                if collider == ColliderChoice::Auto && report.volume_ratio > AUTO_MAX_VOLUME_RATIO {
+                    (
+                        exact(vertices, triangles)?,
+                        ColliderKind::Mesh,
+                        Some(report),
+                    )
                 } else {
                     (
                         SharedShape::compound(parts),

@@ -3,8 +3,8 @@
 use std::path::PathBuf;
 
 use grasp_sim::{
-    AUTO_MAX_VOLUME_RATIO, ColliderChoice, ColliderKind, DecompositionParams, MassSource, ObjectModel, Protocol, SimError, SimGrasp,
-    TrialSummary, simulate,
+    AUTO_MAX_VOLUME_RATIO, ColliderChoice, ColliderKind, DecompositionParams, MassSource,
+    ObjectModel, Protocol, SimError, SimGrasp, TrialSummary, simulate,
 };
 use gripper_collision::ParallelGripper;
 use mesh_sampling::{LoadOptions, MeshSurface, RepairOptions};
