@@ -45,6 +45,8 @@ enum Command {
     Simulate(cli::simulate::Args),
     /// The course experiment: plan with every metric and compare their rankings.
     Compare(cli::compare::Args),
+    /// Judge every metric by physics: candidates across the score range, scored and simulated.
+    Evaluate(cli::evaluate::Args),
     /// Find the object, choose a grasp the arm can execute, and pick and place it (simulated by default).
     Pick(Box<cli::pick::Args>),
     /// The whole system with no files and no robot: a pawn and a cube, located, planned, picked and placed in simulation.
@@ -58,6 +60,7 @@ fn run(cli: Cli) -> Result<(), AppError> {
         Command::Score(args) => cli::score::run(args),
         Command::Simulate(args) => cli::simulate::run(args),
         Command::Compare(args) => cli::compare::run(args),
+        Command::Evaluate(args) => cli::evaluate::run(args),
         Command::Pick(args) => cli::pick::run(*args),
         Command::Demo(args) => cli::demo::run(args),
     }

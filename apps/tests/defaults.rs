@@ -17,9 +17,10 @@ use std::time::{Duration, Instant};
 use common::{BIN, FIXTURES, camera_json, s, tmp};
 use mesh_sampling::{LoadOptions, MeshSurface, RepairOptions};
 
-/// No single run may take longer (the slowest, `simulate` on the course nozzle, takes about
-/// 20 s on this project's quiet 2-core machine).
-const TIMEOUT: Duration = Duration::from_secs(180);
+/// No single run may take longer: the slowest, `evaluate` with its defaults on the course
+/// nozzle (75 candidates, 20 trials each on the exact mesh collider), takes about 60 s alone on
+/// this project's 2-core machine and 130 s beside the other runs of this test.
+const TIMEOUT: Duration = Duration::from_secs(420);
 
 /// One fixture mesh and the `--scale` its units need.
 struct Fixture {
@@ -218,6 +219,14 @@ fn every_command_on(fixture: &Fixture, index: usize, report: &Report) {
         go("simulate", &["--grasps", s(&best)]);
     }
     go("compare", &[]);
+    // `evaluate` simulates 200 candidates 20 times each (about 20-60 s on a course object):
+    // its defaults on the course objects, and on every other fixture the same run with few
+    // candidates and trials, which exercises every stage on every mesh.
+    if label.starts_with("course/") {
+        go("evaluate", &[]);
+    } else {
+        go("evaluate", &["--candidates", "5", "--trials", "2"]);
+    }
     let pose = pose_file(fixture, &dir);
     go("pick", &["--object-pose", s(&pose)]);
 }
@@ -309,6 +318,7 @@ fn every_subcommand_with_defaults_on_every_fixture() {
         "score",
         "simulate",
         "compare",
+        "evaluate",
         "pick",
         "locate-cube",
         "demo",

@@ -196,3 +196,77 @@ fn an_open_mesh_takes_its_mass_from_the_hull_by_default_and_says_so() {
         "{stderr}"
     );
 }
+
+#[test]
+fn evaluate_judges_every_metric_against_simulated_success() {
+    let dir = scratch("evaluate");
+    // The box standing on its base, so that the table is under it as in `plan`.
+    let mut raw = shapes::cuboid(Vector3::new(0.035, 0.035, 0.06)).unwrap();
+    for p in raw.positions.iter_mut() {
+        p.z += 0.03;
+    }
+    let mesh = write_raw(&dir, "standing_box.obj", &raw);
+    let png = dir.join("evaluate.png");
+    let (code, stdout, stderr) = run(&[
+        "evaluate",
+        "--mesh",
+        mesh.to_str().unwrap(),
+        "--points",
+        "surface",
+        "--candidates",
+        "6",
+        "--trials",
+        "3",
+        "--pfc-samples",
+        "30",
+        "--no-timing",
+        "--json",
+        "-",
+        "--png",
+        png.to_str().unwrap(),
+    ]);
+    assert_eq!(code, 0, "{stderr}");
+    let v: Value = serde_json::from_str(&stdout).unwrap();
+    assert_eq!(v["collider"], "decomposition");
+    let candidates = v["candidates"].as_array().unwrap();
+    assert!(!candidates.is_empty() && candidates.len() <= 6);
+    let verdicts = v["verdicts"].as_object().unwrap();
+    assert_eq!(verdicts.len(), grasp_metrics::Metric::NAMES.len() + 1);
+    for c in candidates {
+        let p = c["scores"]["pfc"].as_f64().unwrap();
+        assert!((0.0..=1.0).contains(&p), "{p}");
+        let s = &c["simulated"];
+        assert_eq!(s["valid"], 3);
+        let rate = s["success_rate"].as_f64().unwrap();
+        assert_eq!(rate, s["successes"].as_f64().unwrap() / 3.0);
+    }
+    // The top-5 mean of the probability of force closure is the mean rate of its 5 best.
+    let mut by_pfc: Vec<&Value> = candidates.iter().collect();
+    by_pfc.sort_by(|a, b| {
+        let (x, y) = (a["scores"]["pfc"].as_f64(), b["scores"]["pfc"].as_f64());
+        y.unwrap().total_cmp(&x.unwrap())
+    });
+    let top: Vec<f64> = by_pfc
+        .iter()
+        .take(5)
+        .map(|c| c["simulated"]["success_rate"].as_f64().unwrap())
+        .collect();
+    let mean = top.iter().sum::<f64>() / top.len() as f64;
+    let reported = verdicts["pfc"]["top5_mean_success"].as_f64().unwrap();
+    assert!((reported - mean).abs() < 1e-12, "{reported} vs {mean}");
+    assert!(
+        stderr.contains("pfc"),
+        "the summary goes to stderr: {stderr}"
+    );
+    let bytes = std::fs::read(&png).unwrap();
+    assert_eq!(&bytes[..8], b"\x89PNG\r\n\x1a\n");
+    let (code, _, stderr) = run(&[
+        "evaluate",
+        "--mesh",
+        mesh.to_str().unwrap(),
+        "--candidates",
+        "0",
+    ]);
+    assert_eq!(code, 2, "{stderr}");
+    assert!(stderr.contains("candidates must be at least 1"), "{stderr}");
+}

@@ -17,7 +17,8 @@
 //! touch the mesh; [`hold`] asks whether that grip holds (friction cones, and the weight and
 //! its torque about the contact line against the pads' friction); [`pfc`] is the probability
 //! that it holds under gripper pose error and friction uncertainty ([`PoseNoise`]), each
-//! perturbed pose closing the jaws anew.
+//! perturbed pose closing the jaws anew. [`spread_candidates`] draws executable candidates
+//! across a metric's whole score range, for judging metrics against physics.
 //!
 //! Frames: O is the object's mesh frame (z up, the table at the mesh's lowest z), G the grasp
 //! frame of [`gripper_collision::ContactPair::frame_O`] (z the approach, y the closing axis, origin
@@ -54,6 +55,8 @@ mod error;
 mod evaluate;
 mod gripper;
 mod jaws;
+#[cfg(feature = "sim")]
+mod judge;
 mod pfc;
 mod plan;
 mod progress;
@@ -63,6 +66,7 @@ mod result;
 mod sampling;
 mod score;
 mod seed;
+mod spread;
 
 pub use collision::{check, checks, collision_free_rolls};
 pub use compare::{
@@ -76,7 +80,13 @@ pub use evaluate::{MetricScore, PairScores, ProjectedPair, all_metrics, project_
 pub use gripper::{
     BoundDefaults, Bounds, TABLE_CLEARANCE, gripper_for, gripper_with, min_height_for,
 };
-pub use jaws::{JawClosure, JawContact, PAD_RAYS_ACROSS, PAD_RAYS_ALONG, close_jaws};
+pub use jaws::{
+    BLOCKING_DEPTH, JawClosure, JawContact, PAD_RAYS_ACROSS, PAD_RAYS_ALONG, close_jaws,
+};
+#[cfg(feature = "sim")]
+pub use judge::{
+    JudgeConfig, JudgeError, JudgedCandidate, Judgement, MetricVerdict, PFC_NAME, judge,
+};
 pub use pfc::{Hold, HoldFailure, HoldModel, Pfc, PoseNoise, hold, pfc};
 pub use plan::{plan, plan_with};
 pub use progress::{NoProgress, Progress};
@@ -88,6 +98,7 @@ pub use score::{
     COURSE_GRAVITY, Scorer, contact_model, normalization_rule, normalize, with_seed, wrench_space,
 };
 pub use seed::sub_seed;
+pub use spread::spread_candidates;
 
 #[cfg(doctest)]
 #[doc = include_str!("../README.md")]

@@ -30,7 +30,7 @@ fn better(a: (f64, usize), b: (f64, usize), higher: bool) -> std::cmp::Ordering 
 }
 
 /// The candidate's identity across rounds: its two contact points, order-free, bit-exact.
-fn key(c: &CandidateGrasp) -> [u64; 6] {
+pub(crate) fn key(c: &CandidateGrasp) -> [u64; 6] {
     let a = c.contacts[0].p_OS.coords;
     let b = c.contacts[1].p_OS.coords;
     let ka = [a.x.to_bits(), a.y.to_bits(), a.z.to_bits()];
@@ -409,7 +409,7 @@ pub fn plan_with(
     })
 }
 
-fn validate(cfg: &PlanConfig) -> Result<(), PlanError> {
+pub(crate) fn validate(cfg: &PlanConfig) -> Result<(), PlanError> {
     let bad = |field: &'static str, expected: &'static str, got: String| {
         Err(PlanError::Invalid {
             field,

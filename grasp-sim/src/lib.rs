@@ -89,7 +89,7 @@ pub use object::{
     MassSource, ObjectModel, Primitive,
 };
 pub use protocol::{Actuation, Engine, Noise, Protocol};
-pub use stats::{RankCorrelation, spearman};
+pub use stats::{RankCorrelation, average_precision, spearman, top_k_mean};
 pub use summary::{
     FailureCounts, HalfStepCheck, InvalidCounts, TrialSummary, run_trial, settle, simulate,
 };

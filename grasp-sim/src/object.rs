@@ -126,6 +126,9 @@ pub enum MassSource {
     /// an open mesh (a scan, a shell with holes). It moves the mass centre towards the hull's
     /// and overstates the inertia of concave objects; the collider still uses the mesh.
     ConvexHull,
+    /// [`MassSource::Mesh`] when the mesh is closed, else [`MassSource::ConvexHull`]; the
+    /// model's [`ObjectModel::mass_source`] says which.
+    Auto,
 }
 
 /// The grasped object: collider, mass centre and inertia in its frame O. Build once per object
@@ -143,6 +146,7 @@ pub struct ObjectModel {
     min_O: Point3<f64>,
     max_O: Point3<f64>,
     decomposition: Option<DecompositionReport>,
+    mass_source: MassSource,
 }
 
 impl std::fmt::Debug for ObjectModel {
@@ -238,13 +242,18 @@ impl ObjectModel {
         params: &DecompositionParams,
         mass_source: MassSource,
     ) -> Result<Self, SimError> {
+        let mass_source = match mass_source {
+            MassSource::Auto if mesh.report().closed => MassSource::Mesh,
+            MassSource::Auto => MassSource::ConvexHull,
+            given => given,
+        };
         let hull;
         let mass = match mass_source {
-            MassSource::Mesh => mesh.mass_properties(),
             MassSource::ConvexHull => {
                 hull = hull_of(mesh)?;
                 hull.mass_properties()
             }
+            MassSource::Mesh | MassSource::Auto => mesh.mass_properties(),
         };
         let (Some(volume), Some(inertia), CentreKind::Solid) =
             (mass.volume, mass.inertia_per_density, mass.kind)
@@ -343,6 +352,7 @@ impl ObjectModel {
             min_O: bbox.min,
             max_O: bbox.max,
             decomposition,
+            mass_source,
         })
     }
 
@@ -400,12 +410,20 @@ impl ObjectModel {
             min_O: Point3::from(-half),
             max_O: Point3::from(half),
             decomposition: None,
+            // A primitive is its own exact solid.
+            mass_source: MassSource::Mesh,
         })
     }
 
     /// Which collider this model uses.
     pub fn kind(&self) -> ColliderKind {
         self.kind
+    }
+
+    /// Where the mass centre and inertia came from: [`MassSource::Mesh`] or
+    /// [`MassSource::ConvexHull`] ([`MassSource::Auto`] resolved; a primitive's is `Mesh`).
+    pub fn mass_source(&self) -> MassSource {
+        self.mass_source
     }
 
     /// The decomposition's part count and volume ratio, whenever one was computed: for

@@ -104,9 +104,134 @@ pub fn spearman(scores: &[f64], rates: &[f64]) -> Result<RankCorrelation, SimErr
     Ok(RankCorrelation { rho, ci_95, n })
 }
 
+/// Indices of `scores` from best (highest) to worst; ties keep index order, so the order is
+/// deterministic.
+fn best_first(scores: &[f64]) -> Vec<usize> {
+    let mut order: Vec<usize> = (0..scores.len()).collect();
+    order.sort_by(|&a, &b| scores[b].total_cmp(&scores[a]).then(a.cmp(&b)));
+    order
+}
+
+fn check_pairs(scores: &[f64], rates: &[f64]) -> Result<(), SimError> {
+    if scores.len() != rates.len() {
+        return Err(SimError::LengthMismatch {
+            scores: scores.len(),
+            rates: rates.len(),
+        });
+    }
+    check_finite("scores", scores)?;
+    check_finite("rates", rates)
+}
+
+/// The mean simulated success `rates` of the `k` grasps a metric ranks best (highest
+/// `scores`; ties by index): what a planner that returns its top `k` would deliver. Fewer
+/// than `k` grasps: the mean over all of them.
+///
+/// ```
+/// let scores = [0.9, 0.1, 0.5, 0.7];
+/// let rates = [1.0, 0.9, 0.0, 0.5];
+/// assert_eq!(grasp_sim::top_k_mean(&scores, &rates, 2)?, 0.75);
+/// # Ok::<(), grasp_sim::SimError>(())
+/// ```
+///
+/// # Errors
+/// [`SimError::LengthMismatch`], [`SimError::NonFiniteValue`], [`SimError::InvalidParameter`]
+/// for no grasps (`scores`) or `k == 0`.
+pub fn top_k_mean(scores: &[f64], rates: &[f64], k: usize) -> Result<f64, SimError> {
+    check_pairs(scores, rates)?;
+    for (name, n, expected) in [
+        ("scores", scores.len(), "at least one grasp"),
+        ("k", k, "at least 1"),
+    ] {
+        if n == 0 {
+            return Err(SimError::InvalidParameter {
+                name,
+                value: 0.0,
+                expected,
+            });
+        }
+    }
+    let top = best_first(scores);
+    let top = &top[..k.min(top.len())];
+    Ok(top.iter().map(|&i| rates[i]).sum::<f64>() / top.len() as f64)
+}
+
+/// Average precision of `scores` as a detector of good grasps, those whose simulated success
+/// rate is at least `threshold`: the mean, over the good grasps, of the precision among the
+/// grasps ranked at or above each (ranked by score, ties by index). 1 when every good grasp
+/// outranks every other; the fraction of good grasps, in expectation, for a random ranking.
+///
+/// ```
+/// // Good (rate >= 0.8): grasps 0 and 2; ranked 0, 1, 2: precision 1/1 at 0, 2/3 at 2.
+/// let ap = grasp_sim::average_precision(&[0.9, 0.5, 0.4], &[1.0, 0.3, 0.85], 0.8)?;
+/// assert!((ap.unwrap() - (1.0 + 2.0 / 3.0) / 2.0).abs() < 1e-15);
+/// # Ok::<(), grasp_sim::SimError>(())
+/// ```
+///
+/// # Errors
+/// [`SimError::LengthMismatch`], [`SimError::NonFiniteValue`] (also for a threshold that is not
+/// finite). `Ok(None)` when no grasp is good: precision is then undefined.
+pub fn average_precision(
+    scores: &[f64],
+    rates: &[f64],
+    threshold: f64,
+) -> Result<Option<f64>, SimError> {
+    check_pairs(scores, rates)?;
+    check_finite("threshold", &[threshold])?;
+    let (mut good, mut sum) = (0usize, 0.0);
+    for (rank, &i) in best_first(scores).iter().enumerate() {
+        if rates[i] >= threshold {
+            good += 1;
+            sum += good as f64 / (rank + 1) as f64;
+        }
+    }
+    Ok((good > 0).then(|| sum / good as f64))
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn ranking_statistics_follow_the_scores_and_refuse_bad_input() {
+        let scores = [0.2, 0.8, 0.5, 0.8];
+        let rates = [0.9, 0.1, 0.4, 1.0];
+        // Ties (grasps 1 and 3) rank by index: 1, 3, 2, 0.
+        assert_eq!(top_k_mean(&scores, &rates, 1).unwrap(), 0.1);
+        assert_eq!(top_k_mean(&scores, &rates, 3).unwrap(), 0.5);
+        assert_eq!(top_k_mean(&scores, &rates, 10).unwrap(), 0.6);
+        // Good at 0.8: grasps 3 (rank 2) and 0 (rank 4): (1/2 + 2/4) / 2.
+        assert_eq!(average_precision(&scores, &rates, 0.8).unwrap(), Some(0.5));
+        // A perfect ranking has AP 1; nothing good has none.
+        assert_eq!(
+            average_precision(&[3.0, 2.0, 1.0], &[1.0, 0.9, 0.0], 0.8).unwrap(),
+            Some(1.0)
+        );
+        assert_eq!(average_precision(&scores, &rates, 1.1).unwrap(), None);
+        assert!(matches!(
+            top_k_mean(&scores, &rates[..3], 2),
+            Err(SimError::LengthMismatch { .. })
+        ));
+        assert!(matches!(
+            top_k_mean(&[], &[], 5),
+            Err(SimError::InvalidParameter { name: "scores", .. })
+        ));
+        assert!(matches!(
+            top_k_mean(&scores, &rates, 0),
+            Err(SimError::InvalidParameter { name: "k", .. })
+        ));
+        assert!(matches!(
+            average_precision(&[f64::NAN], &[1.0], 0.8),
+            Err(SimError::NonFiniteValue { what: "scores", .. })
+        ));
+        assert!(matches!(
+            average_precision(&[1.0], &[1.0], f64::NAN),
+            Err(SimError::NonFiniteValue {
+                what: "threshold",
+                ..
+            })
+        ));
+    }
 
     #[test]
     fn spearman_handles_ties_monotone_maps_and_bad_input() {

@@ -99,6 +99,17 @@ fn an_open_mesh_takes_its_mass_from_the_convex_hull() {
     let solid = MeshSurface::from_raw(closed, &RepairOptions::default()).unwrap();
     let own = ObjectModel::from_mesh(&solid, ColliderChoice::Mesh).unwrap();
     assert!((own.inertia(0.25) - I).norm() < 1e-12);
+    // Auto takes the hull for the open box and the mesh for the closed one, and says so.
+    let auto = |m: &MeshSurface| {
+        ObjectModel::from_mesh_with_mass(m, ColliderChoice::Mesh, &params, MassSource::Auto)
+            .unwrap()
+    };
+    let (open_auto, closed_auto) = (auto(&mesh), auto(&solid));
+    assert_eq!(open_auto.mass_source(), MassSource::ConvexHull);
+    assert_eq!(open_auto.volume(), hull.volume());
+    assert_eq!(closed_auto.mass_source(), MassSource::Mesh);
+    assert_eq!(own.mass_source(), MassSource::Mesh);
+    assert_eq!(hull.mass_source(), MassSource::ConvexHull);
 }
 
 #[test]

@@ -4,6 +4,7 @@
 pub mod choices;
 pub mod compare;
 pub mod demo;
+pub mod evaluate;
 pub mod json;
 pub mod pick;
 pub mod plan;

@@ -216,14 +216,10 @@ pub fn run(args: Args) -> Result<(), AppError> {
     .map_err(|e| bad(format!("--mesh {}: {e}", args.mesh.display())))?;
     let grasps = read_grasps(&args.grasps)?;
     let choice = args.collider.choice();
-    let mass_from = match args.mass_from {
-        MassFrom::Auto if !mesh.report().closed => MassFrom::Hull,
-        MassFrom::Auto => MassFrom::Mesh,
-        given => given,
-    };
-    let mass_source = match mass_from {
+    let mass_source = match args.mass_from {
+        MassFrom::Auto => MassSource::Auto,
+        MassFrom::Mesh => MassSource::Mesh,
         MassFrom::Hull => MassSource::ConvexHull,
-        _ => MassSource::Mesh,
     };
     let object = ObjectModel::from_mesh_with_mass(
         &mesh,
@@ -239,7 +235,8 @@ pub fn run(args: Args) -> Result<(), AppError> {
         e => bad(format!("--mesh {}: {e}", args.mesh.display())),
     })?;
     let mut warnings: Vec<String> = collider_note(&object).into_iter().collect();
-    if mass_from == MassFrom::Hull {
+    let hull = object.mass_source() == MassSource::ConvexHull;
+    if hull {
         warnings.push(format!(
             "mass centre and inertia from the convex hull of the mesh's vertices ({:.3e} m^3), not from the mesh{}",
             object.volume(),
@@ -304,11 +301,7 @@ pub fn run(args: Args) -> Result<(), AppError> {
         mass: args.mass,
         dt: protocol.engine.dt,
         seed: args.seed,
-        mass_from: if mass_from == MassFrom::Hull {
-            "hull"
-        } else {
-            "mesh"
-        },
+        mass_from: if hull { "hull" } else { "mesh" },
         grasps: results,
         timing_ms: (!args.output.no_timing).then(|| t0.elapsed().as_secs_f64() * 1e3),
         warnings,
