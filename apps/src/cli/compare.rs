@@ -313,7 +313,7 @@ fn simulate_rows(
     Ok(SimulationJson {
         trials: args.trials,
         collider: object.kind().name(),
-        collider_note: collider_note(&object),
+        collider_note: collider_note(object.kind(), object.decomposition()),
         mass: args.model.mass,
         grasps: distinct.len(),
         correlations,

@@ -17,7 +17,7 @@ use serde::Serialize;
 use super::choices::{MetricArg, plan_error_message};
 use super::json::{p3, rows4};
 use super::plan::{PlannerArgs, config};
-use super::simulate::ColliderArg;
+use super::simulate::{ColliderArg, collider_note};
 use super::{ModelArgs, OutputArgs, load_mesh};
 use crate::error::AppError;
 
@@ -233,16 +233,7 @@ fn report(args: &Args, j: &Judgement, t0: Instant) -> EvaluateJson {
         spread_by: args.metric.cli_name(),
         trials: args.trials,
         collider: kind.name(),
-        collider_note: (*kind == grasp_sim::ColliderKind::Mesh)
-            .then_some(*decomposition)
-            .flatten()
-            .map(|d| {
-                format!(
-                    "the convex decomposition fills hollows (volume ratio {:.3} > {}), so the trials use the exact mesh collider",
-                    d.volume_ratio,
-                    grasp_sim::AUTO_MAX_VOLUME_RATIO
-                )
-            }),
+        collider_note: collider_note(*kind, decomposition.as_ref()),
         mass_from: if j.mass_source == grasp_sim::MassSource::ConvexHull {
             "hull"
         } else {

@@ -3,8 +3,8 @@
 use std::path::PathBuf;
 
 use grasp_sim::{
-    AUTO_MAX_VOLUME_RATIO, ColliderChoice, ColliderKind, DecompositionParams, MassSource,
-    ObjectModel, Protocol, SimError, SimGrasp, TrialSummary, simulate,
+    AUTO_MAX_VOLUME_RATIO, ColliderChoice, ColliderKind, DecompositionParams, DecompositionReport,
+    MassSource, ObjectModel, Protocol, SimError, SimGrasp, TrialSummary, simulate,
 };
 use gripper_collision::ParallelGripper;
 use mesh_sampling::{LoadOptions, MeshSurface, RepairOptions};
@@ -37,10 +37,14 @@ impl ColliderArg {
 }
 
 /// Why the trials use the exact mesh although `--collider auto` asked for the decomposition
-/// first; `None` when they use what was asked for.
-pub fn collider_note(object: &ObjectModel) -> Option<String> {
-    let d = object.decomposition()?;
-    (object.kind() == ColliderKind::Mesh).then(|| {
+/// first (the collider `kind` used and the decomposition that decided); `None` when they use
+/// what was asked for.
+pub fn collider_note(
+    kind: ColliderKind,
+    decomposition: Option<&DecompositionReport>,
+) -> Option<String> {
+    let d = decomposition?;
+    (kind == ColliderKind::Mesh).then(|| {
         format!(
             "the convex decomposition fills hollows (volume ratio {:.3} > {AUTO_MAX_VOLUME_RATIO}), so the trials use the exact mesh collider",
             d.volume_ratio
@@ -234,7 +238,9 @@ pub fn run(args: Args) -> Result<(), AppError> {
         )),
         e => bad(format!("--mesh {}: {e}", args.mesh.display())),
     })?;
-    let mut warnings: Vec<String> = collider_note(&object).into_iter().collect();
+    let mut warnings: Vec<String> = collider_note(object.kind(), object.decomposition())
+        .into_iter()
+        .collect();
     let hull = object.mass_source() == MassSource::ConvexHull;
     if hull {
         warnings.push(format!(
