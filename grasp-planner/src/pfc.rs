@@ -293,19 +293,15 @@ pub fn pfc(
     }
     let mut rng = ChaCha8Rng::seed_from_u64(seed);
     let mut gauss = || -> f64 { StandardNormal.sample(&mut rng) };
-    // All draws first, in a fixed order, so a pose's outcome never shifts another's draws.
-    let draws: Vec<(Vector3<f64>, Vector3<f64>, f64)> = (0..samples)
-        .map(|_| {
-            let dt = Vector3::new(gauss(), gauss(), gauss()) * noise.translation_m;
-            let dr = Vector3::new(gauss(), gauss(), gauss()) * noise.rotation_rad;
-            (dt, dr, gauss())
-        })
-        .collect();
     let mut successes = 0;
-    for (dt, dr, z) in draws {
+    // Seven draws per sample in a fixed order; the checks draw nothing, so sample i sees the
+    // same perturbation for every grasp.
+    for _ in 0..samples {
+        let dt = Vector3::new(gauss(), gauss(), gauss()) * noise.translation_m;
+        let dr = Vector3::new(gauss(), gauss(), gauss()) * noise.rotation_rad;
+        let mu = model.mu * (noise.log_mu * gauss()).exp();
         let X_GGp =
             Isometry3::from_parts(Translation3::from(dt), UnitQuaternion::from_scaled_axis(dr));
-        let mu = model.mu * (noise.log_mu * z).exp();
         if hold_unchecked(mesh, &(X_OG * X_GGp), gripper, model, mu)?.is_ok() {
             successes += 1;
         }
