@@ -131,6 +131,17 @@ pub enum MassSource {
     Auto,
 }
 
+impl MassSource {
+    /// `mesh`, `hull` or `auto`.
+    pub fn name(self) -> &'static str {
+        match self {
+            Self::Mesh => "mesh",
+            Self::ConvexHull => "hull",
+            Self::Auto => "auto",
+        }
+    }
+}
+
 /// The grasped object: collider, mass centre and inertia in its frame O. Build once per object
 /// and collider choice (a decomposition takes 0.05-0.3 s); clones share the geometry.
 #[derive(Clone)]

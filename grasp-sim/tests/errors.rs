@@ -110,6 +110,10 @@ fn an_open_mesh_takes_its_mass_from_the_convex_hull() {
     assert_eq!(closed_auto.mass_source(), MassSource::Mesh);
     assert_eq!(own.mass_source(), MassSource::Mesh);
     assert_eq!(hull.mass_source(), MassSource::ConvexHull);
+    assert_eq!(
+        [MassSource::Mesh, MassSource::ConvexHull, MassSource::Auto].map(MassSource::name),
+        ["mesh", "hull", "auto"]
+    );
 }
 
 #[test]

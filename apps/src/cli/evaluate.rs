@@ -160,17 +160,7 @@ pub fn run(args: Args) -> Result<(), AppError> {
     let json = report(&args, &j, t0);
     if args.svg.is_some() || args.png.is_some() {
         let svg = scatter(&j, &args.model.mesh.display().to_string());
-        if let Some(path) = &args.svg {
-            std::fs::write(path, &svg).map_err(|e| {
-                AppError::Failure(format!("cannot write SVG to {}: {e}", path.display()))
-            })?;
-        }
-        if let Some(path) = &args.png {
-            let png = super::svg::png_of(&svg).map_err(AppError::Failure)?;
-            std::fs::write(path, png).map_err(|e| {
-                AppError::Failure(format!("cannot write PNG to {}: {e}", path.display()))
-            })?;
-        }
+        super::svg::write_picture(&svg, args.svg.as_deref(), args.png.as_deref())?;
     }
     args.output.write_json(&json)?;
     args.output.summary(&summary(&json));
@@ -234,11 +224,7 @@ fn report(args: &Args, j: &Judgement, t0: Instant) -> EvaluateJson {
         trials: args.trials,
         collider: kind.name(),
         collider_note: collider_note(*kind, decomposition.as_ref()),
-        mass_from: if j.mass_source == grasp_sim::MassSource::ConvexHull {
-            "hull"
-        } else {
-            "mesh"
-        },
+        mass_from: j.mass_source.name(),
         candidates,
         verdicts,
         timing_ms: (!args.output.no_timing).then(|| t0.elapsed().as_secs_f64() * 1e3),

@@ -338,17 +338,7 @@ pub fn run(args: Args) -> Result<(), AppError> {
     bars.finish();
     if args.svg.is_some() || args.png.is_some() {
         let svg = super::svg::plan_picture(&mesh, &result, &cfg, args.metric.cli_name());
-        if let Some(path) = &args.svg {
-            std::fs::write(path, &svg).map_err(|e| {
-                AppError::Failure(format!("cannot write SVG to {}: {e}", path.display()))
-            })?;
-        }
-        if let Some(path) = &args.png {
-            let png = super::svg::png_of(&svg).map_err(AppError::Failure)?;
-            std::fs::write(path, png).map_err(|e| {
-                AppError::Failure(format!("cannot write PNG to {}: {e}", path.display()))
-            })?;
-        }
+        super::svg::write_picture(&svg, args.svg.as_deref(), args.png.as_deref())?;
     }
     let message = result.stop_message(&cfg);
     let mut warnings = result.warnings.clone();

@@ -307,7 +307,7 @@ pub fn run(args: Args) -> Result<(), AppError> {
         mass: args.mass,
         dt: protocol.engine.dt,
         seed: args.seed,
-        mass_from: if hull { "hull" } else { "mesh" },
+        mass_from: object.mass_source().name(),
         grasps: results,
         timing_ms: (!args.output.no_timing).then(|| t0.elapsed().as_secs_f64() * 1e3),
         warnings,

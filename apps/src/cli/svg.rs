@@ -10,6 +10,8 @@ use nalgebra::{Isometry3, Point3, Vector3};
 
 use grasp_planner::{PlanConfig, PlanResult, PlannedGrasp};
 
+use crate::error::AppError;
+
 const PANEL: f64 = 360.0;
 const MARGIN: f64 = 24.0;
 const TITLE: f64 = 22.0;
@@ -348,6 +350,30 @@ pub fn png_of(svg: &str) -> Result<Vec<u8>, String> {
     pixmap
         .encode_png()
         .map_err(|e| format!("PNG encoding failed: {e}"))
+}
+
+/// Writes `svg` to `svg_path` and its rasterisation to `png_path`, each when given.
+///
+/// # Errors
+/// [`AppError::Failure`] naming the file that could not be written or the SVG that could not
+/// be rasterised.
+pub fn write_picture(
+    svg: &str,
+    svg_path: Option<&std::path::Path>,
+    png_path: Option<&std::path::Path>,
+) -> Result<(), AppError> {
+    if let Some(path) = svg_path {
+        std::fs::write(path, svg).map_err(|e| {
+            AppError::Failure(format!("cannot write SVG to {}: {e}", path.display()))
+        })?;
+    }
+    if let Some(path) = png_path {
+        let png = png_of(svg).map_err(AppError::Failure)?;
+        std::fs::write(path, png).map_err(|e| {
+            AppError::Failure(format!("cannot write PNG to {}: {e}", path.display()))
+        })?;
+    }
+    Ok(())
 }
 
 #[cfg(test)]
