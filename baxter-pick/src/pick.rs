@@ -212,12 +212,26 @@ pub fn pick(
 }
 
 #[cfg(test)]
-mod tests {
+pub(crate) mod tests {
     use super::*;
     use crate::error::Rejection;
     use crate::testing::FaultySim;
     use baxter_driver::{SimBaxter, SimConfig, SimObject};
     use nalgebra::{Translation3, UnitQuaternion};
+
+    /// A top grasp across the y faces of a 4 cm box whose frame O is at its bottom centre:
+    /// G at the box's middle, approaching straight down.
+    pub(crate) fn top_grasp_of_4cm_box() -> PickGrasp {
+        PickGrasp {
+            X_OG: Isometry3::from_parts(
+                Translation3::new(0.0, 0.0, 0.02),
+                UnitQuaternion::from_axis_angle(&Vector3::y_axis(), std::f64::consts::PI),
+            ),
+            width: Some(0.04),
+            score: None,
+            other_rolls: Vec::new(),
+        }
+    }
 
     /// A 4 cm box on the table at (0.7, 0.3) and a top grasp across its y faces.
     fn scene() -> (FaultySim, usize, Isometry3<f64>, PickGrasp) {
@@ -237,17 +251,7 @@ mod tests {
             ))
             .unwrap();
         sim.enable().unwrap();
-        let X_OG = Isometry3::from_parts(
-            Translation3::new(0.0, 0.0, 0.02),
-            UnitQuaternion::from_axis_angle(&Vector3::y_axis(), std::f64::consts::PI),
-        );
-        let g = PickGrasp {
-            X_OG,
-            width: Some(0.04),
-            score: None,
-            other_rolls: Vec::new(),
-        };
-        (FaultySim::new(sim), id, X_BO, g)
+        (FaultySim::new(sim), id, X_BO, top_grasp_of_4cm_box())
     }
 
     #[test]

@@ -271,7 +271,7 @@ mod tests {
     use crate::pose_source::KnownPose;
     use baxter_driver::Arm;
     use mesh_sampling::{RepairOptions, shapes};
-    use nalgebra::{Translation3, UnitQuaternion, Vector3};
+    use nalgebra::Vector3;
 
     /// A 4 cm box with O at its bottom centre, at (0.7, 0.3) on the table at -0.2 m, and a
     /// top grasp across its y faces.
@@ -283,17 +283,11 @@ mod tests {
             &RepairOptions::default(),
         )
         .unwrap();
-        let X_OG = Isometry3::from_parts(
-            Translation3::new(0.0, 0.0, 0.02),
-            UnitQuaternion::from_axis_angle(&Vector3::y_axis(), std::f64::consts::PI),
-        );
-        let g = PickGrasp {
-            X_OG,
-            width: Some(0.04),
-            score: None,
-            other_rolls: Vec::new(),
-        };
-        (mesh, Isometry3::translation(0.7, 0.3, -0.2), g)
+        (
+            mesh,
+            Isometry3::translation(0.7, 0.3, -0.2),
+            crate::pick::tests::top_grasp_of_4cm_box(),
+        )
     }
 
     #[test]
