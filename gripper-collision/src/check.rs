@@ -239,12 +239,11 @@ struct Prepared<'a> {
 
 impl<'a> Prepared<'a> {
     fn new(
-        grasp: &ContactPair,
+        width: f64,
         gripper: &ParallelGripper,
         checks: &'a Checks<'a>,
         exhaustive: bool,
     ) -> Self {
-        let width = grasp.width();
         let open_gap = gripper.open_width();
         let cuboid = |(c, h): (Point3<f64>, Vector3<f64>), part| BoxPart {
             part,
@@ -481,7 +480,7 @@ pub fn check_roll(
     checks: &Checks<'_>,
     theta: f64,
 ) -> RollReport {
-    let prepared = Prepared::new(grasp, gripper, checks, true);
+    let prepared = Prepared::new(grasp.width(), gripper, checks, true);
     roll_report(&prepared, grasp, theta)
 }
 
@@ -509,7 +508,7 @@ pub fn check_rolls(
     let width = grasp.width();
     let width_in_range = gripper.accepts_width(width);
     let rolls = if width_in_range {
-        let prepared = Prepared::new(grasp, gripper, checks, true);
+        let prepared = Prepared::new(grasp.width(), gripper, checks, true);
         roll_angles(checks.orientations)
             .map(|theta| roll_report(&prepared, grasp, theta))
             .collect()
@@ -547,12 +546,41 @@ pub fn first_feasible(
     if !gripper.accepts_width(grasp.width()) {
         return None;
     }
-    let prepared = Prepared::new(grasp, gripper, checks, false);
+    let prepared = Prepared::new(grasp.width(), gripper, checks, false);
     roll_angles(checks.orientations).find_map(|theta| {
         let X_OG = grasp.frame_O(theta, &checks.up_O);
         let hit = prepared.roll(&X_OG, &mut |_| true);
         (!hit).then_some((theta, X_OG))
     })
+}
+
+/// Whether the gripper collides anywhere on its way to the grasp frame `X_OG` and closing to
+/// `width` (m): the same checks as one roll of [`first_feasible`], at a pose given directly,
+/// such as a grasp frame perturbed by the robot's pose error. `width` is not checked against
+/// the opening range (a perturbed pose closes wherever the object stops the jaws); it must
+/// lie between the closed gap and the open width for the result to mean anything.
+///
+/// ```
+/// use gripper_collision::{Checks, ObjectGeometry, ParallelGripper, TablePlane, pose_collides};
+/// use nalgebra::{Isometry3, Point3, Vector3};
+/// let v = [Point3::new(-1.0, -1.0, -0.5), Point3::new(1.0, -1.0, -0.5), Point3::new(0.0, 1.0, -0.5)];
+/// let object = ObjectGeometry::from_triangles(&v, &[[0, 1, 2]])?;
+/// let g = ParallelGripper::baxter();
+/// // The table at z = -0.1 m of O; G's approach (+z of G) points down, fingertips at G.
+/// // Fingertips 0.2 m above the table are clear; 2 cm below its surface they are not.
+/// let checks = Checks::swept(&object).with_table(TablePlane::Height(-0.1))?;
+/// let down = |z: f64| Isometry3::new(Vector3::new(0.0, 0.0, z), Vector3::x() * std::f64::consts::PI);
+/// assert!(!pose_collides(&down(0.1), 0.02, &g, &checks));
+/// assert!(pose_collides(&down(-0.12), 0.02, &g, &checks));
+/// # Ok::<(), gripper_collision::GripperCollisionError>(())
+/// ```
+pub fn pose_collides(
+    X_OG: &Isometry3<f64>,
+    width: f64,
+    gripper: &ParallelGripper,
+    checks: &Checks<'_>,
+) -> bool {
+    Prepared::new(width, gripper, checks, false).roll(X_OG, &mut |_| true)
 }
 
 /// Counts the roll angles at which the gripper collides (0 when the width is outside the
@@ -566,7 +594,7 @@ pub fn count_colliding_rolls(
     if !gripper.accepts_width(grasp.width()) {
         return 0;
     }
-    let prepared = Prepared::new(grasp, gripper, checks, false);
+    let prepared = Prepared::new(grasp.width(), gripper, checks, false);
     roll_angles(checks.orientations)
         .filter(|&theta| {
             let X_OG = grasp.frame_O(theta, &checks.up_O);

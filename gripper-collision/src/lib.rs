@@ -102,7 +102,7 @@ mod sweep;
 
 pub use check::{
     Checks, DEFAULT_ORIENTATIONS, DEFAULT_PRE_GRASP_DISTANCE, Method, TABLE_TOLERANCE, TablePlane,
-    check_roll, check_rolls, count_colliding_rolls, first_feasible,
+    check_roll, check_rolls, count_colliding_rolls, first_feasible, pose_collides,
 };
 pub use error::GripperCollisionError;
 pub use grasp::{ContactPair, VERTICAL_AXIS_TOLERANCE, roll_angles};

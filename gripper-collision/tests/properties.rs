@@ -6,7 +6,7 @@ mod common;
 use common::{MeshBuf, cuboid};
 use gripper_collision::{
     Checks, ContactPair, GraspReport, GripperParams, Method, ObjectGeometry, ParallelGripper,
-    check_rolls, count_colliding_rolls,
+    check_rolls, count_colliding_rolls, pose_collides,
 };
 use nalgebra::{Isometry3, Point3, Translation3, UnitQuaternion, Vector3};
 use proptest::prelude::*;
@@ -91,6 +91,23 @@ proptest! {
                     prop_assert!((p.time - q.time).abs() < 1e-6, "{p:?} vs {q:?}");
                     prop_assert!((p.travel - q.travel).abs() < 1e-6);
                 }
+            }
+        }
+    }
+
+    #[test]
+    fn a_pose_checked_directly_agrees_with_its_roll(s in scene()) {
+        // pose_collides at a roll's own frame and width is that roll's yes/no answer; at the
+        // open width (no closing) it can only collide less.
+        let gripper = ParallelGripper::baxter();
+        let object = s.mesh.object();
+        let checks = Checks::swept(&object).with_orientations(ROLLS).unwrap();
+        let report = check_rolls(&s.grasp, &gripper, &checks);
+        prop_assume!(report.width_in_range);
+        for r in &report.rolls {
+            prop_assert_eq!(pose_collides(&r.X_OG, report.width, &gripper, &checks), !r.is_feasible());
+            if pose_collides(&r.X_OG, gripper.open_width(), &gripper, &checks) {
+                prop_assert!(!r.is_feasible(), "theta {}", r.theta);
             }
         }
     }
