@@ -1,6 +1,6 @@
 //! The planner with the course's defaults and the swept check on a generated 6 cm pawn (the
-//! course pawn's size): robust force closure and sampled Ferrari-Canny, on one and two rayon
-//! threads. apps/benches/plan_pawn.rs runs the same on the course's own pawn mesh.
+//! course pawn's size): robust force closure, sampled Ferrari-Canny and the physical profile
+//! (ranked by pfc), on one and two rayon threads. apps/benches/plan_pawn.rs runs the same on the course's own pawn mesh.
 #![allow(missing_docs, non_snake_case)]
 
 use std::hint::black_box;
@@ -20,15 +20,21 @@ fn benches(c: &mut Criterion) {
     let mut g = c.benchmark_group("plan_generated_pawn");
     let metrics = [
         ("robust_force_closure", robust_force_closure()),
+        // Stands for the physical profile: its config replaces the metric's below.
+        ("physical_pfc", robust_force_closure()),
         (
             "ferrari_canny",
             Metric::FerrariCannySampled(SampledParams::default()),
         ),
     ];
     for (name, metric) in metrics {
-        let cfg = PlanConfig {
-            points: PointSource::Surface,
-            ..PlanConfig::course(metric)
+        let cfg = if name == "physical_pfc" {
+            PlanConfig::physical()
+        } else {
+            PlanConfig {
+                points: PointSource::Surface,
+                ..PlanConfig::course(metric)
+            }
         };
         for threads in [1, 2] {
             let pool = rayon::ThreadPoolBuilder::new()

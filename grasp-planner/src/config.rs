@@ -1,7 +1,9 @@
 //! What a planning run is asked to do: plain configuration types with the course's defaults.
 
 use grasp_metrics::{Metric, RobustParams};
-use gripper_collision::ParallelGripper;
+use gripper_collision::{GripperParams, ParallelGripper};
+
+use crate::{PoseNoise, TABLE_CLEARANCE, min_height_for};
 
 /// Where the N sample points of the pair sampler come from.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -104,14 +106,100 @@ impl CheckDepth {
     }
 }
 
+/// What orders the candidates of a run.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum Ranking {
+    /// [`PlanConfig::metric`] of the candidate's two contact points (the course): scored
+    /// first, collision-checked down the ranking.
+    Metric,
+    /// The probability of force closure ([`crate::pfc`]) of the gripper at the candidate's
+    /// first collision-free roll: every candidate is collision-checked first, and the jaws
+    /// are closed anew at each perturbed pose. Higher is better.
+    Pfc(PfcRanking),
+}
+
+impl Ranking {
+    /// A stable kebab-case name (for reports): the metric's name, or `pfc`.
+    pub fn name(&self, metric: &Metric) -> &'static str {
+        match self {
+            Ranking::Metric => grasp_metrics::GraspMetric::name(metric),
+            Ranking::Pfc(_) => "pfc",
+        }
+    }
+}
+
+/// The parameters of [`Ranking::Pfc`]: the hold test's load and grip ([`crate::HoldModel`]'s
+/// fields other than friction, which is [`PlanConfig::mu`], and the centre of mass, which is
+/// the mesh's), the pose and friction noise, and the sample count.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct PfcRanking {
+    /// Object mass (kg). Default 0.25 (the course's gravity metric).
+    pub mass_kg: f64,
+    /// Normal force of each jaw (N). Default 30 (grasp-sim's Baxter gripper at full force).
+    pub grip_force_n: f64,
+    /// Radius of each pad's contact patch (m). Default 0.004.
+    pub patch_radius_m: f64,
+    /// Gravity (m/s^2) along -z of O. Default 9.81.
+    pub g: f64,
+    /// Gripper pose and friction errors ([`PoseNoise`]'s defaults: 3 mm, 2 degrees, 20 %).
+    pub noise: PoseNoise,
+    /// Perturbed poses per candidate. Default 50: a grasp that holds in all of them has a
+    /// Wilson 95 % lower bound of 0.93.
+    pub samples: usize,
+    /// Whether a perturbed pose must also be reached without collision ([`crate::pfc_reaching`])
+    /// for its sample to count. Default true: with a few millimetres of error the fingers of a
+    /// tight grasp hit the object on the way in, the commonest failure of a planned grasp.
+    /// Only candidates that can make the top are rescored this way (an upper bound ranks the
+    /// rest), so it costs a few collision checks per returned grasp, not per candidate.
+    pub reaching: bool,
+}
+
+impl Default for PfcRanking {
+    fn default() -> Self {
+        let hold = crate::HoldModel::new(nalgebra::Point3::origin());
+        Self {
+            mass_kg: hold.mass_kg,
+            grip_force_n: hold.grip_force_n,
+            patch_radius_m: hold.patch_radius_m,
+            g: hold.g,
+            noise: PoseNoise::default(),
+            samples: 50,
+            reaching: true,
+        }
+    }
+}
+
+/// How far behind the fingertips the pads' centre lies (m): half the 3 cm rubber pad of the
+/// simulated Baxter's fingers, where Baxter's endpoint frame sits. The physical profile puts
+/// the contacts there ([`GripperParams::contact_depth`]).
+pub const PAD_CENTRE_DEPTH: f64 = 0.015;
+
+/// Clearance the physical profile keeps between the object and each open finger (m): twice
+/// [`PoseNoise`]'s default 3 mm position error, so a pose error of two standard deviations
+/// still passes the fingers beside the object.
+pub const OPENING_CLEARANCE: f64 = 0.006;
+
+/// How much wider than the closed gap an object must be in the physical profile (m): the
+/// pads must meet it before the jaws stop, with room for a millimetre of rubber each.
+pub const CLOSING_MARGIN: f64 = 0.002;
+
+/// The antipodal sampler's cone margin in the physical profile (rad, 5 degrees): candidates
+/// whose contact line is within 5 degrees of a cone's edge lose closure at the first tilt.
+pub const ANTIPODAL_MARGIN: f64 = 5.0 * std::f64::consts::PI / 180.0;
+
 /// Every parameter of a planning run. Start from [`PlanConfig::course`] and change fields.
 #[derive(Debug, Clone)]
 pub struct PlanConfig {
-    /// Metric to rank by, with its parameters. A randomised metric's own seed is replaced by
+    /// What orders the candidates: the metric (the course) or the probability of force closure.
+    pub ranking: Ranking,
+    /// Metric to rank by under [`Ranking::Metric`], with its parameters. A randomised metric's own seed is replaced by
     /// one derived from [`PlanConfig::seed`], so that one seed decides the whole run.
     pub metric: Metric,
     /// Candidate sampler.
     pub sampler: Sampler,
+    /// The antipodal sampler draws inside friction cones narrowed by this angle (rad, in
+    /// `[0, atan(mu))`): its rays and contact line keep this margin to the cones' edges.
+    pub antipodal_margin_rad: f64,
     /// Sample points for the pair sampler.
     pub points: PointSource,
     /// N sample points (pair sampler). With [`PointSource::Vertices`] on a mesh of fewer than
@@ -168,8 +256,10 @@ impl PlanConfig {
         let gripper = ParallelGripper::baxter();
         let p = *gripper.params();
         Self {
+            ranking: Ranking::Metric,
             metric,
             sampler: Sampler::Pairs,
+            antipodal_margin_rad: 0.0,
             points: PointSource::Vertices,
             samples: 1000,
             pairs: 500,
@@ -189,6 +279,74 @@ impl PlanConfig {
             seed: 0,
             gripper,
         }
+    }
+}
+
+impl PlanConfig {
+    /// The physical profile: grasps seen from the gripper, ranked by how likely they hold.
+    /// Antipodal candidates with a [`ANTIPODAL_MARGIN`] cone margin, the pads' centre on the
+    /// contacts ([`PAD_CENTRE_DEPTH`]), widths from [`CLOSING_MARGIN`] above the closed gap to
+    /// [`OPENING_CLEARANCE`] per side below the fully open gap, the table height from the
+    /// fingers ([`min_height_for`] with [`TABLE_CLEARANCE`]), and [`Ranking::Pfc`] with its
+    /// defaults. Everything else is [`PlanConfig::course`]'s (its `metric` is kept for
+    /// reports but does not rank).
+    ///
+    /// ```
+    /// use grasp_planner::{PlanConfig, Ranking, Sampler};
+    /// let cfg = PlanConfig::physical();
+    /// assert_eq!(cfg.sampler, Sampler::Antipodal);
+    /// assert!(matches!(cfg.ranking, Ranking::Pfc(_)));
+    /// // Baxter's narrow fingers: closed at 1 cm, open at 5.17 cm.
+    /// assert!((cfg.min_width - 0.012).abs() < 1e-12);
+    /// assert!((cfg.max_width - 0.039_666).abs() < 1e-6);
+    /// ```
+    pub fn physical() -> Self {
+        Self::physical_with(ParallelGripper::baxter())
+            .expect("Baxter's narrow fingers leave room for the physical profile's margins")
+    }
+
+    /// [`PlanConfig::physical`] for another finger set: `fingers` gives the closed gap
+    /// (`opening_min`) and the stroke; its contact depth is replaced by [`PAD_CENTRE_DEPTH`]
+    /// and its opening range by the profile's widths.
+    ///
+    /// # Errors
+    /// [`crate::PlanError::Gripper`] when the fingers leave no width between the margins or
+    /// gripper-collision refuses the result.
+    pub fn physical_with(fingers: ParallelGripper) -> Result<Self, crate::PlanError> {
+        let p = *fingers.params();
+        let min_width = p.opening_min + CLOSING_MARGIN;
+        let max_width = fingers.open_width() - 2.0 * OPENING_CLEARANCE;
+        let widths = |source| crate::PlanError::Gripper {
+            min_width,
+            max_width,
+            source,
+        };
+        if max_width <= min_width {
+            return Err(widths(
+                gripper_collision::GripperCollisionError::InvalidOpening {
+                    w_min: min_width,
+                    w_max: max_width,
+                },
+            ));
+        }
+        let gripper = ParallelGripper::new(GripperParams {
+            contact_depth: PAD_CENTRE_DEPTH,
+            opening_max: max_width,
+            ..p
+        })
+        .map_err(widths)?;
+        let course = Self::course(robust_force_closure());
+        Ok(Self {
+            ranking: Ranking::Pfc(PfcRanking::default()),
+            sampler: Sampler::Antipodal,
+            antipodal_margin_rad: ANTIPODAL_MARGIN,
+            min_width,
+            max_width,
+            min_height: min_height_for(&gripper, TABLE_CLEARANCE),
+            table_clearance: TABLE_CLEARANCE,
+            gripper,
+            ..course
+        })
     }
 }
 

@@ -73,7 +73,9 @@ pub use compare::{
     Agreement, Comparison, MetricRun, agreement, compare, overlap_matrix, scorers, top_indices,
 };
 pub use config::{
-    CheckDepth, CollisionCheck, PlanConfig, PointSource, RhoChoice, Sampler, robust_force_closure,
+    ANTIPODAL_MARGIN, CLOSING_MARGIN, CheckDepth, CollisionCheck, OPENING_CLEARANCE,
+    PAD_CENTRE_DEPTH, PfcRanking, PlanConfig, PointSource, Ranking, RhoChoice, Sampler,
+    robust_force_closure,
 };
 pub use error::PlanError;
 pub use evaluate::{MetricScore, PairScores, ProjectedPair, all_metrics, project_pair, score_pair};
@@ -87,7 +89,7 @@ pub use jaws::{
 pub use judge::{
     JudgeConfig, JudgeError, JudgedCandidate, Judgement, MetricVerdict, PFC_NAME, judge,
 };
-pub use pfc::{Hold, HoldFailure, HoldModel, Pfc, PoseNoise, hold, pfc};
+pub use pfc::{Hold, HoldFailure, HoldModel, Pfc, PoseNoise, hold, pfc, pfc_reaching};
 pub use plan::{plan, plan_with};
 pub use progress::{NoProgress, Progress};
 pub use reach::{Reach, RollFilter};

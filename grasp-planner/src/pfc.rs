@@ -15,7 +15,7 @@
 
 use friction_cone::Contact;
 use grasp_metrics::line_test_contacts;
-use gripper_collision::ParallelGripper;
+use gripper_collision::{Checks, ParallelGripper, pose_collides};
 use mesh_sampling::MeshSurface;
 use nalgebra::{Isometry3, Point3, Translation3, UnitQuaternion, Vector3};
 use rand::SeedableRng;
@@ -235,6 +235,29 @@ impl Default for PoseNoise {
     }
 }
 
+impl PoseNoise {
+    /// Checks every field is finite and >= 0.
+    ///
+    /// # Errors
+    /// [`PlanError::Invalid`] naming the field (`noise.<field>`).
+    pub fn validate(&self) -> Result<(), PlanError> {
+        for (field, v) in [
+            ("noise.translation_m", self.translation_m),
+            ("noise.rotation_rad", self.rotation_rad),
+            ("noise.log_mu", self.log_mu),
+        ] {
+            if !(v.is_finite() && v >= 0.0) {
+                return Err(PlanError::Invalid {
+                    field,
+                    expected: "finite and >= 0",
+                    got: v.to_string(),
+                });
+            }
+        }
+        Ok(())
+    }
+}
+
 /// The probability of force closure of one grasp pose: how many of the perturbed poses held.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Pfc {
@@ -270,20 +293,54 @@ pub fn pfc(
     samples: usize,
     seed: u64,
 ) -> Result<Pfc, PlanError> {
+    pfc_of(mesh, X_OG, gripper, None, model, noise, samples, seed)
+}
+
+/// [`pfc`] where a perturbed pose must also be reached: the gripper, its jaws fully open, must
+/// come in along its approach and stand at the pose without touching the object or the table
+/// (`checks`, [`pose_collides`] at the open width), as a real approach with that pose error
+/// would. Closing is left to [`close_jaws`]: a finger that meets a face a few degrees off
+/// pushes the free object straight rather than colliding with it. With the same seed, never above [`pfc`]: every sample
+/// that holds here holds there.
+///
+/// # Errors
+/// As [`pfc`].
+#[allow(clippy::too_many_arguments)]
+pub fn pfc_reaching(
+    mesh: &MeshSurface,
+    X_OG: &Isometry3<f64>,
+    gripper: &ParallelGripper,
+    checks: &Checks<'_>,
+    model: &HoldModel,
+    noise: &PoseNoise,
+    samples: usize,
+    seed: u64,
+) -> Result<Pfc, PlanError> {
+    pfc_of(
+        mesh,
+        X_OG,
+        gripper,
+        Some(checks),
+        model,
+        noise,
+        samples,
+        seed,
+    )
+}
+
+#[allow(clippy::too_many_arguments)]
+fn pfc_of(
+    mesh: &MeshSurface,
+    X_OG: &Isometry3<f64>,
+    gripper: &ParallelGripper,
+    checks: Option<&Checks<'_>>,
+    model: &HoldModel,
+    noise: &PoseNoise,
+    samples: usize,
+    seed: u64,
+) -> Result<Pfc, PlanError> {
     model.validate()?;
-    for (field, v) in [
-        ("noise.translation_m", noise.translation_m),
-        ("noise.rotation_rad", noise.rotation_rad),
-        ("noise.log_mu", noise.log_mu),
-    ] {
-        if !(v.is_finite() && v >= 0.0) {
-            return Err(PlanError::Invalid {
-                field,
-                expected: "finite and >= 0",
-                got: v.to_string(),
-            });
-        }
-    }
+    noise.validate()?;
     if samples == 0 {
         return Err(PlanError::Invalid {
             field: "samples",
@@ -302,7 +359,10 @@ pub fn pfc(
         let mu = model.mu * (noise.log_mu * gauss()).exp();
         let X_GGp =
             Isometry3::from_parts(Translation3::from(dt), UnitQuaternion::from_scaled_axis(dr));
-        if hold_unchecked(mesh, &(X_OG * X_GGp), gripper, model, mu)?.is_ok() {
+        let X_OGp = X_OG * X_GGp;
+        if hold_unchecked(mesh, &X_OGp, gripper, model, mu)?.is_ok()
+            && checks.is_none_or(|c| !pose_collides(&X_OGp, gripper.open_width(), gripper, c))
+        {
             successes += 1;
         }
     }

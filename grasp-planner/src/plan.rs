@@ -14,9 +14,10 @@ use rayon::prelude::*;
 use crate::collision::{check, checks, collision_free_rolls};
 use crate::reach::{Checked, reach_candidates};
 use crate::{
-    CheckDepth, PlanConfig, PlanCounts, PlanError, PlanResult, PlanStop, PlanTiming, PlannedGrasp,
-    PointSource, Progress, Reach, RhoChoice, Roll, Sampler, Scorer, contact_model, draw_round,
-    normalize, sample_points, sub_seed, with_seed, wrench_space,
+    CheckDepth, PfcRanking, PlanConfig, PlanCounts, PlanError, PlanResult, PlanStop, PlanTiming,
+    PlannedGrasp, PointSource, PoseNoise, Progress, Ranking, Reach, RhoChoice, Roll, Sampler,
+    Scorer, contact_model, draw_round, normalize, pfc, pfc_reaching, sample_points, sub_seed,
+    with_seed, wrench_space,
 };
 
 /// `a` ranks before `b`: better score first, ties by draw order.
@@ -47,6 +48,11 @@ struct Scored {
     candidate: CandidateGrasp,
     score: f64,
     round: usize,
+    /// The pfc ranking's roll: the first collision-free one, where its pfc was computed.
+    pfc_roll: Option<Roll>,
+    /// The score is final (always, but under the pfc ranking with `reaching`, where it is the
+    /// jaws-only pfc until [`settle_top`] recomputes it with the approach checked).
+    settled: bool,
     /// `None` unchecked, `Some(None)` infeasible, `Some(Some(roll))` feasible at `roll`.
     feasible: Option<Option<Roll>>,
 }
@@ -125,7 +131,10 @@ pub fn plan_with(
     let model = contact_model(cfg.mu, cfg.facets, cfg.gamma)?;
     let space = wrench_space(mesh, cfg.rho)?;
     let scorer = Scorer::new(with_seed(cfg.metric, sub_seed(cfg.seed, 2)), model, space);
-    let higher = cfg.metric.higher_is_better();
+    let higher = match cfg.ranking {
+        Ranking::Metric => cfg.metric.higher_is_better(),
+        Ranking::Pfc(_) => true,
+    };
     let mut timing = PlanTiming::default();
     let mut counts = PlanCounts::default();
     let mut warnings = Vec::new();
@@ -187,35 +196,93 @@ pub fn plan_with(
             ));
         }
 
-        // Score them.
+        // Score them. Under the metric ranking the collision geometry is built beside the first
+        // round's scoring; the pfc ranking needs it first, to find each candidate's roll.
         let t = Instant::now();
         progress.stage("scoring", fresh.len() as u64);
-        let score_all = || -> Vec<Result<f64, String>> {
-            fresh
-                .par_iter()
-                .map(|c| {
-                    let s = scorer.score(c, mesh);
-                    progress.inc(1);
-                    s
-                })
-                .collect()
-        };
-        let scores = if object.is_none() && !fresh.is_empty() {
-            let (built, scores) = rayon::join(build, score_all);
-            object = Some(built);
-            scores
-        } else {
-            score_all()
+        type ScoreOut = (f64, Option<Option<Roll>>, Option<Roll>);
+        let scores: Vec<Result<ScoreOut, String>> = match &cfg.ranking {
+            Ranking::Metric => {
+                let score_all = || -> Vec<Result<f64, String>> {
+                    fresh
+                        .par_iter()
+                        .map(|c| {
+                            let s = scorer.score(c, mesh);
+                            progress.inc(1);
+                            s
+                        })
+                        .collect()
+                };
+                let scores = if object.is_none() && !fresh.is_empty() {
+                    let (built, scores) = rayon::join(build, score_all);
+                    object = Some(built);
+                    scores
+                } else {
+                    score_all()
+                };
+                scores
+                    .into_iter()
+                    .map(|s| s.map(|v| (v, None, None)))
+                    .collect()
+            }
+            Ranking::Pfc(r) => {
+                let object = object
+                    .get_or_insert_with(build)
+                    .as_ref()
+                    .map_err(|e| PlanError::CollisionGeometry(e.clone()))?;
+                let checks = checks(object, cfg, table_z)?;
+                let hold = hold_model(cfg, r, mesh.mass_properties().p_OC);
+                // One seed for every candidate: common random numbers, so two grasps' pfc
+                // differ by their geometry and not by their draws.
+                let pfc_seed = sub_seed(cfg.seed, 3);
+                fresh
+                    .par_iter()
+                    .map(|c| {
+                        let out = match check(c, &cfg.gripper, &checks, cfg.orientations) {
+                            None => Ok((0.0, Some(None), None)),
+                            Some(roll) => pfc(
+                                mesh,
+                                &roll.X_OG,
+                                &cfg.gripper,
+                                &hold,
+                                &r.noise,
+                                r.samples,
+                                pfc_seed,
+                            )
+                            .map(|p| {
+                                // A robot's reach check picks among the rolls later.
+                                let feasible = reach.is_none().then_some(Some(roll));
+                                (p.probability(), feasible, Some(roll))
+                            })
+                            .map_err(|e| e.to_string()),
+                        };
+                        progress.inc(1);
+                        out
+                    })
+                    .collect()
+            }
         };
         for (c, s) in fresh.into_iter().zip(scores) {
             counts.scored += 1;
             match s {
-                Ok(score) => pool.push(Scored {
-                    candidate: c,
-                    score,
-                    round,
-                    feasible: None,
-                }),
+                Ok((score, feasible, pfc_roll)) => {
+                    // The pfc ranking's own checks (a reach-checked run counts its
+                    // collision-free candidates when the reach stage checks them again).
+                    if let Some(f) = feasible {
+                        counts.collision_checked += 1;
+                        counts.collision_rejected += usize::from(f.is_none());
+                    }
+                    let settled =
+                        !matches!(cfg.ranking, Ranking::Pfc(r) if r.reaching) || pfc_roll.is_none();
+                    pool.push(Scored {
+                        candidate: c,
+                        score,
+                        round,
+                        pfc_roll,
+                        settled,
+                        feasible,
+                    })
+                }
                 Err(e) => {
                     counts.score_errors += 1;
                     first_error.get_or_insert(e);
@@ -230,6 +297,33 @@ pub fn plan_with(
         let t = Instant::now();
         let mut feasible;
         loop {
+            if let Ranking::Pfc(r) = &cfg.ranking
+                && r.reaching
+            {
+                let object = object
+                    .get_or_insert_with(build)
+                    .as_ref()
+                    .map_err(|e| PlanError::CollisionGeometry(e.clone()))?;
+                let checks = checks(object, cfg, table_z)?;
+                let hold = hold_model(cfg, r, mesh.mass_properties().p_OC);
+                let seed = sub_seed(cfg.seed, 3);
+                settle_top(&mut pool, cfg.top, |s| {
+                    let Some(roll) = s.pfc_roll else {
+                        return Ok(s.score);
+                    };
+                    pfc_reaching(
+                        mesh,
+                        &roll.X_OG,
+                        &cfg.gripper,
+                        &checks,
+                        &hold,
+                        &r.noise,
+                        r.samples,
+                        seed,
+                    )
+                    .map(|p| p.probability())
+                })?;
+            }
             let order = ranked(&pool, higher, not_rejected);
             let top = &order[..order.len().min(cfg.top)];
             feasible = top.iter().filter(|&&i| is_feasible(&pool[i])).count();
@@ -409,6 +503,47 @@ pub fn plan_with(
     })
 }
 
+/// Recomputes, best first, the unsettled scores among the top `n` not-rejected candidates until
+/// the top `n` are all settled. An unsettled score (the jaws-only pfc) bounds the settled one
+/// (the pfc with the approach checked, under the same draws) from above, so no candidate
+/// left unsettled could rank above the settled top `n`: they are the top `n` of the settled
+/// scores, at the cost of settling only the candidates that get near the top.
+fn settle_top(
+    pool: &mut [Scored],
+    n: usize,
+    settle: impl Fn(&Scored) -> Result<f64, PlanError> + Sync,
+) -> Result<(), PlanError> {
+    loop {
+        let stale: Vec<usize> = ranked(pool, true, not_rejected)
+            .into_iter()
+            .take(n)
+            .filter(|&i| !pool[i].settled)
+            .collect();
+        if stale.is_empty() {
+            return Ok(());
+        }
+        let scores: Vec<Result<f64, PlanError>> =
+            stale.par_iter().map(|&i| settle(&pool[i])).collect();
+        for (i, s) in stale.into_iter().zip(scores) {
+            pool[i].score = s?;
+            pool[i].settled = true;
+        }
+    }
+}
+
+/// The hold test of a pfc-ranked run: the run's friction and the object's centre of mass
+/// `p_OCm` (m, frame O) with the ranking's load and grip.
+fn hold_model(cfg: &PlanConfig, r: &PfcRanking, p_OCm: nalgebra::Point3<f64>) -> crate::HoldModel {
+    crate::HoldModel {
+        mu: cfg.mu,
+        mass_kg: r.mass_kg,
+        grip_force_n: r.grip_force_n,
+        patch_radius_m: r.patch_radius_m,
+        g: r.g,
+        p_OCm,
+    }
+}
+
 pub(crate) fn validate(cfg: &PlanConfig) -> Result<(), PlanError> {
     let bad = |field: &'static str, expected: &'static str, got: String| {
         Err(PlanError::Invalid {
@@ -428,6 +563,21 @@ pub(crate) fn validate(cfg: &PlanConfig) -> Result<(), PlanError> {
     }
     if cfg.orientations == 0 {
         return bad("orientations", ">= 1", "0".into());
+    }
+    let margin = cfg.antipodal_margin_rad;
+    if !(margin.is_finite() && margin >= 0.0 && (margin == 0.0 || margin < cfg.mu.atan())) {
+        return bad(
+            "antipodal_margin_rad",
+            "finite, >= 0 and below atan(mu) (rad)",
+            margin.to_string(),
+        );
+    }
+    if let Ranking::Pfc(r) = &cfg.ranking {
+        if r.samples == 0 {
+            return bad("ranking.samples", ">= 1", "0".into());
+        }
+        hold_model(cfg, r, nalgebra::Point3::origin()).validate()?;
+        PoseNoise::validate(&r.noise)?;
     }
     if cfg.max_rounds == 0 {
         return bad("max_rounds", ">= 1", "0".into());

@@ -56,7 +56,9 @@ pub fn draw_round(
             sample_pairs(mesh, samples, &settings, round_seed)
         }
         Sampler::Antipodal => {
-            let settings = AntipodalSampling::new(filter, cfg.mu, cfg.pairs);
+            // The margin narrows the cone the rays are drawn in and the line test they pass.
+            let mu = (cfg.mu.atan() - cfg.antipodal_margin_rad).max(0.0).tan();
+            let settings = AntipodalSampling::new(filter, mu, cfg.pairs);
             sample_antipodal(mesh, &settings, round_seed)
         }
     }
