@@ -90,3 +90,15 @@ where
         }
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use clap::CommandFactory;
+
+    /// clap checks a command's definition (duplicate flags among flattened groups, bad
+    /// defaults) only in debug builds; CI tests the release build, so ask for it here.
+    #[test]
+    fn the_command_line_is_well_formed() {
+        super::Cli::command().debug_assert();
+    }
+}

@@ -63,6 +63,7 @@ fn check_plan(mesh_path: &Path, scale: f64, json: &Value) -> usize {
     gparams.opening_min = f(&gp["opening_min"]);
     gparams.opening_max = f(&gp["opening_max"]);
     gparams.stroke = f(&gp["stroke"]);
+    gparams.contact_depth = f(&gp["contact_depth"]);
     let gripper = ParallelGripper::new(gparams).unwrap();
     let min_height = f(&params["min_height"]);
     let clearance = f(&params["table_clearance"]);
@@ -828,6 +829,56 @@ fn the_wide_fingers_hold_a_5_cm_cube_across_its_faces() {
     assert_eq!(f(&json["params"]["gripper"]["opening_min"]), 0.03);
     // check_plan holds each width to the wide fingers' [0.03, 0.075] m.
     assert!(check_plan(&cube, 1.0, &json) >= 1);
+}
+
+#[test]
+fn the_physical_profile_centres_the_pads_and_ranks_by_pfc() {
+    let gearbox = fixture("course/gearbox.obj");
+    let (r, json) = plan_json(&gearbox, &["--profile", "physical"]);
+    assert_eq!(r.code, 0, "{}", r.stderr);
+    let p = &json["params"];
+    assert_eq!(
+        (&p["profile"], &p["metric"]),
+        (&"physical".into(), &"pfc".into())
+    );
+    assert_eq!(p["sampler"], "antipodal");
+    // The pads' centre on the contacts; widths 2 mm above the 1 cm closed gap up to 6 mm per
+    // side inside the 5.17 cm open fingers.
+    assert_eq!(f(&p["gripper"]["contact_depth"]), 0.015);
+    assert!((f(&p["min_width"]) - 0.012).abs() < 1e-12);
+    assert!((f(&p["max_width"]) - (0.01 + 2.0 * 0.020_833 - 0.012)).abs() < 1e-12);
+    // check_plan re-checks every grasp with the profile's gripper (fingertips 1.5 cm past).
+    assert_eq!(check_plan(&gearbox, 1.0, &json), 5);
+    for g in json["grasps"].as_array().unwrap() {
+        // A probability over the 50 perturbed poses.
+        let s = f(&g["score"]);
+        assert!((0.0..=1.0).contains(&s) && (s * 50.0 - (s * 50.0).round()).abs() < 1e-9);
+    }
+    // A metric given with the profile ranks its candidates instead of the pfc.
+    let (r, json) = plan_json(
+        &gearbox,
+        &["--profile", "physical", "--metric", "ferrari-canny"],
+    );
+    assert_eq!(r.code, 0, "{}", r.stderr);
+    assert_eq!(json["params"]["metric"], "ferrari-canny");
+    assert!(check_plan(&gearbox, 1.0, &json) >= 1);
+    // Bad noise is refused by name.
+    let r = run(&[
+        "plan",
+        "--mesh",
+        gearbox.to_str().unwrap(),
+        "--profile",
+        "physical",
+        "--pose-sigma",
+        "-0.001",
+        "--quiet",
+    ]);
+    assert_eq!(r.code, 2, "{}", r.stderr);
+    assert!(
+        r.stderr.contains("--pose-sigma must be finite and >= 0"),
+        "{}",
+        r.stderr
+    );
 }
 
 #[test]

@@ -145,7 +145,16 @@ impl CheckDepthArg {
 /// A planner error in the command line's words: configuration fields become their flags
 /// (`max_rounds` is `--max-rounds`), so a user reads what to change.
 pub fn plan_error_message(e: &PlanError) -> String {
-    let flag = |field: &str| format!("--{}", field.replace('_', "-"));
+    let flag = |field: &str| match field {
+        // The physical profile's noise and ranking fields have flags of their own names.
+        "noise.translation_m" => "--pose-sigma".to_string(),
+        "noise.rotation_rad" => "--rotation-sigma".to_string(),
+        "noise.log_mu" => "--mu-sigma".to_string(),
+        "ranking.samples" => "--pfc-samples".to_string(),
+        "hold.mass_kg" => "--mass".to_string(),
+        "hold.mu" => "--mu".to_string(),
+        _ => format!("--{}", field.replace('_', "-")),
+    };
     match e {
         PlanError::Invalid {
             field,
@@ -230,6 +239,15 @@ mod tests {
             got: "0".into(),
         };
         assert_eq!(plan_error_message(&e), "--max-rounds must be >= 1, got 0");
+        let e = PlanError::Invalid {
+            field: "noise.rotation_rad",
+            expected: "finite and >= 0",
+            got: "NaN".into(),
+        };
+        assert_eq!(
+            plan_error_message(&e),
+            "--rotation-sigma must be finite and >= 0, got NaN"
+        );
         let e = PlanError::InvalidWidths {
             min_width: 0.05,
             max_width: 0.01,

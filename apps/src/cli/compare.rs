@@ -158,7 +158,8 @@ pub fn run(args: Args) -> Result<(), AppError> {
     let (base, _) = config(
         &args.model,
         &args.planner,
-        MetricArg::RobustForceClosure,
+        None,
+        Some(MetricArg::RobustForceClosure),
         BoundDefaults::Course,
     )?;
     let mesh = load_mesh(&args.model)?;

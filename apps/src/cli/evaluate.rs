@@ -140,7 +140,8 @@ pub fn run(args: Args) -> Result<(), AppError> {
     let (cfg, _) = config(
         &args.model,
         &args.planner,
-        args.metric,
+        None,
+        Some(args.metric),
         grasp_planner::BoundDefaults::Physical,
     )?;
     let mesh = load_mesh(&args.model)?;

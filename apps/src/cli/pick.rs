@@ -20,14 +20,14 @@ use serde::Serialize;
 
 use super::choices::MetricArg;
 use super::json::rows4;
-use super::plan::{PlannerArgs, config, no_grasp_hint};
+use super::plan::{PfcArgs, PlannerArgs, config, no_grasp_hint};
 use super::{ModelArgs, OutputArgs, load_mesh};
 use crate::error::AppError;
 use crate::inputs::object_name;
 use crate::locate_cube::ColorArg;
 use crate::pick::app_error;
 use crate::pick::backend::{ArmArg, BackendKind, RosConnect, require_available};
-use crate::pick::grasps::parse_grasps_json;
+use crate::pick::grasps::{parse_grasps_json, plan_gripper};
 use crate::pick::pose::parse_pose_json;
 use crate::pick::report::{ExecutionJson, PlacementJson, RejectedJson, rejected_json};
 use crate::pick::svg::PathPicture;
@@ -87,11 +87,14 @@ pub struct Args {
     /// are planned here with the planner flags below.
     #[arg(long)]
     pub grasps: Option<PathBuf>,
-    /// Metric that ranks planned grasps (without --grasps).
-    #[arg(long, value_enum, default_value_t = MetricArg::RobustForceClosure)]
-    pub metric: MetricArg,
+    /// Metric that ranks planned grasps (without --grasps). Default: the profile's (`course`:
+    /// robust force closure, `physical`: the probability of force closure).
+    #[arg(long, value_enum)]
+    pub metric: Option<MetricArg>,
     #[command(flatten)]
     pub planner: PlannerArgs,
+    #[command(flatten)]
+    pub pfc: PfcArgs,
     /// The arm that picks.
     #[arg(long, value_enum, default_value_t = ArmArg::Left)]
     pub arm: ArmArg,
@@ -117,9 +120,12 @@ pub struct Args {
     #[arg(long, default_value_t = 0.32, allow_negative_numbers = true)]
     pub retreat: f64,
     /// How far the gripper's endpoint E (the finger pads' centre) sits behind the planner's contact
-    /// midpoint along the approach (m); the planner puts the fingertips at the contacts.
-    #[arg(long, default_value_t = 0.015, allow_negative_numbers = true)]
-    pub tool_offset: f64,
+    /// midpoint along the approach (m). Default: the pads' centre depth (0.015) less the
+    /// planner gripper's contact depth: 0.015 for the course profile (fingertips at the
+    /// contacts), 0 for the physical one (pads centred on them), and for a `--grasps` file
+    /// whatever its `params.gripper` says (0.015 when it says nothing).
+    #[arg(long, allow_negative_numbers = true)]
+    pub tool_offset: Option<f64>,
     /// Grasps executed at most before giving up.
     #[arg(long, default_value_t = 3)]
     pub max_attempts: usize,
@@ -356,7 +362,6 @@ fn setup(args: &Args, table_z: f64) -> Result<PickSetup, AppError> {
     s.sequence.lift_m = args.lift;
     s.sequence.lower_m = args.lower;
     s.sequence.retreat_m = args.retreat;
-    s.sequence.tool_offset_m = args.tool_offset;
     if let Some(d) = &args.place_offset {
         s.sequence.place = PlaceTarget::Offset(Vector3::new(d[0], d[1], d[2]));
     }
@@ -523,24 +528,33 @@ pub fn run(args: Args) -> Result<(), AppError> {
         cube_center,
         cube_yaw_rad,
     };
-    let setup = setup(&args, table_z)?;
+    let mut setup = setup(&args, table_z)?;
     let inputs_ms = t0.elapsed().as_secs_f64() * 1e3;
 
     let (grasps, grasps_source) = match &args.grasps {
         Some(p) => {
             let text = read(p, "grasps file")?;
-            let g = parse_grasps_json(&text).map_err(|reason| {
-                AppError::BadInput(format!("grasps {}: {reason}", p.display()))
-            })?;
+            let bad = |reason| AppError::BadInput(format!("grasps {}: {reason}", p.display()));
+            let g = parse_grasps_json(&text).map_err(bad)?;
+            let depth = plan_gripper(&text)
+                .map_err(bad)?
+                .map_or(0.0, |g| g.params().contact_depth);
+            setup.sequence.tool_offset_m = args
+                .tool_offset
+                .unwrap_or(grasp_planner::PAD_CENTRE_DEPTH - depth);
             (GraspSource::Given(g), "file")
         }
         None => {
             let (cfg, _) = config(
                 &args.model,
                 &args.planner,
+                Some(&args.pfc),
                 args.metric,
                 grasp_planner::BoundDefaults::Physical,
             )?;
+            setup.sequence.tool_offset_m = args
+                .tool_offset
+                .unwrap_or(grasp_planner::PAD_CENTRE_DEPTH - cfg.gripper.params().contact_depth);
             let source = GraspSource::Plan {
                 config: Box::new(cfg),
                 reach_check: !args.no_reach_check,

@@ -15,7 +15,8 @@ use super::{ModelArgs, OutputArgs, load_mesh};
 use crate::error::AppError;
 use grasp_metrics::GraspMetric;
 use grasp_planner::{
-    BoundDefaults, Bounds, NoGraspReason, PlanConfig, PlanResult, normalization_rule, plan,
+    BoundDefaults, Bounds, NoGraspReason, PlanConfig, PlanResult, PoseNoise, Ranking,
+    normalization_rule, plan,
 };
 
 /// Arguments of `plan`.
@@ -23,11 +24,15 @@ use grasp_planner::{
 pub struct Args {
     #[command(flatten)]
     pub model: ModelArgs,
-    /// Metric that ranks the candidates.
-    #[arg(long, value_enum, default_value_t = MetricArg::RobustForceClosure)]
-    pub metric: MetricArg,
+    /// Metric that ranks the candidates. Default: the profile's (`course`: robust force
+    /// closure; `physical`: the probability of force closure, which no metric replaces
+    /// unless given here).
+    #[arg(long, value_enum)]
+    pub metric: Option<MetricArg>,
     #[command(flatten)]
     pub planner: PlannerArgs,
+    #[command(flatten)]
+    pub pfc: PfcArgs,
     /// Draw the selected grasps to this SVG file.
     #[arg(long)]
     pub svg: Option<PathBuf>,
@@ -41,9 +46,18 @@ pub struct Args {
 /// The planner's flags (shared by `plan` and `compare`).
 #[derive(Debug, Clone, clap::Args)]
 pub struct PlannerArgs {
-    /// Candidate sampler: random pairs of sample points (course) or antipodal rays.
-    #[arg(long, value_enum, default_value_t = SamplerArg::Pairs)]
-    pub sampler: SamplerArg,
+    /// Planning profile. `course`: the course's method (contact pairs of mesh vertices,
+    /// fingertips on the contacts, ranked by `--metric`). `physical`: grasps seen from the
+    /// gripper (antipodal candidates 5 degrees inside the friction cones, the pads' centre on
+    /// the contacts, widths 2 mm above the closed gap to 6 mm per side below the open fingers,
+    /// ranked by the probability that the closing jaws hold under pose and friction noise:
+    /// `--pose-sigma`, `--rotation-sigma`, `--mu-sigma`, `--pfc-samples`).
+    #[arg(long, value_enum, default_value_t = ProfileArg::Course)]
+    pub profile: ProfileArg,
+    /// Candidate sampler: random pairs of sample points (course) or antipodal rays. Default:
+    /// the profile's (`course`: pairs, `physical`: antipodal).
+    #[arg(long, value_enum)]
+    pub sampler: Option<SamplerArg>,
     /// Sample points for the pair sampler: mesh vertices (course) or area-uniform points.
     #[arg(long, value_enum, default_value_t = PointsArg::Vertices)]
     pub points: PointsArg,
@@ -90,6 +104,44 @@ pub struct PlannerArgs {
     pub check_depth: CheckDepthArg,
 }
 
+/// The physical profile's noise model and sample count (`plan` and `pick`).
+#[derive(Debug, Clone, clap::Args)]
+pub struct PfcArgs {
+    /// `physical`: standard deviation of the gripper's position error along each axis of its
+    /// frame (m); Baxter's repeatability and the camera's error are a few millimetres.
+    #[arg(long, default_value_t = 0.003, allow_negative_numbers = true)]
+    pub pose_sigma: f64,
+    /// `physical`: standard deviation of the gripper's rotation error about each axis (rad).
+    #[arg(long, default_value_t = 0.035, allow_negative_numbers = true)]
+    pub rotation_sigma: f64,
+    /// `physical`: friction uncertainty, the sigma of log(mu) (mu is drawn log-normal around
+    /// `--mu`).
+    #[arg(long, default_value_t = 0.2, allow_negative_numbers = true)]
+    pub mu_sigma: f64,
+    /// `physical`: perturbed gripper poses per candidate for the probability of force closure.
+    #[arg(long, default_value_t = 50)]
+    pub pfc_samples: usize,
+}
+
+/// `--profile`: how candidates are made and ranked.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
+pub enum ProfileArg {
+    /// The course's method ([`PlanConfig::course`]).
+    Course,
+    /// Grasps seen from the gripper, ranked by how likely they hold ([`PlanConfig::physical`]).
+    Physical,
+}
+
+impl ProfileArg {
+    /// Its name on the command line and in JSON.
+    pub fn name(self) -> &'static str {
+        match self {
+            Self::Course => "course",
+            Self::Physical => "physical",
+        }
+    }
+}
+
 /// `--fingers`: which of Baxter's finger sets is mounted.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
 pub enum Fingers {
@@ -122,6 +174,9 @@ impl Fingers {
 pub struct ParamsJson {
     pub mesh: String,
     pub scale: f64,
+    /// `course` or `physical`.
+    pub profile: &'static str,
+    /// What ranked the grasps: a metric's name or `pfc`.
     pub metric: &'static str,
     pub sampler: &'static str,
     pub points: &'static str,
@@ -225,15 +280,17 @@ pub struct PlanJson {
     pub warnings: Vec<String>,
 }
 
-/// Builds the planner configuration from the flags; also says whether the gripper's opening
-/// range had to be widened for the width bounds.
+/// Builds the planner configuration from the flags (`pfc`: the physical profile's noise flags,
+/// its defaults without them); also says whether the gripper's opening range had to be
+/// widened for the width bounds.
 ///
 /// # Errors
 /// [`AppError::BadInput`] for inconsistent width bounds.
 pub fn config(
     m: &ModelArgs,
     pa: &PlannerArgs,
-    metric: MetricArg,
+    pfc: Option<&PfcArgs>,
+    metric: Option<MetricArg>,
     defaults: BoundDefaults,
 ) -> Result<(PlanConfig, bool), AppError> {
     // Every command checks the mass, not only the gravity metric's: one convention for --mass.
@@ -243,17 +300,55 @@ pub fn config(
             m.mass
         )));
     }
-    let mut cfg = PlanConfig::course(metric.metric(m.mass).map_err(AppError::BadInput)?);
     let bounds = Bounds {
         min_width: pa.min_width,
         max_width: pa.max_width,
         min_height: pa.min_height,
         table_clearance: pa.table_clearance,
     };
-    let widened = cfg
-        .fit_fingers(pa.fingers.range(), bounds, defaults)
-        .map_err(|e| AppError::BadInput(plan_error_message(&e)))?;
-    cfg.sampler = pa.sampler.sampler();
+    let metric_of = |a: MetricArg| a.metric(m.mass).map_err(AppError::BadInput);
+    let bad = |e: grasp_planner::PlanError| AppError::BadInput(plan_error_message(&e));
+    let (mut cfg, widened) = match pa.profile {
+        ProfileArg::Course => {
+            let mut cfg =
+                PlanConfig::course(metric_of(metric.unwrap_or(MetricArg::RobustForceClosure))?);
+            let widened = cfg
+                .fit_fingers(pa.fingers.range(), bounds, defaults)
+                .map_err(bad)?;
+            cfg.sampler = pa.sampler.unwrap_or(SamplerArg::Pairs).sampler();
+            (cfg, widened)
+        }
+        ProfileArg::Physical => {
+            let (lo, hi) = pa.fingers.range();
+            let (fingers, _) = grasp_planner::gripper_with(lo, hi, lo, hi).map_err(bad)?;
+            let mut cfg = PlanConfig::physical_with(fingers).map_err(bad)?;
+            if let Some(a) = metric {
+                cfg.metric = metric_of(a)?;
+                cfg.ranking = Ranking::Metric;
+            }
+            if let Ranking::Pfc(r) = &mut cfg.ranking {
+                r.mass_kg = m.mass;
+                if let Some(a) = pfc {
+                    r.samples = a.pfc_samples;
+                    r.noise = PoseNoise {
+                        translation_m: a.pose_sigma,
+                        rotation_rad: a.rotation_sigma,
+                        log_mu: a.mu_sigma,
+                    };
+                }
+            }
+            // The profile's bounds unless given; the planner refuses widths its fingers cannot
+            // hold.
+            cfg.min_width = bounds.min_width.unwrap_or(cfg.min_width);
+            cfg.max_width = bounds.max_width.unwrap_or(cfg.max_width);
+            cfg.min_height = bounds.min_height.unwrap_or(cfg.min_height);
+            cfg.table_clearance = bounds.table_clearance.unwrap_or(cfg.table_clearance);
+            if let Some(s) = pa.sampler {
+                cfg.sampler = s.sampler();
+            }
+            (cfg, false)
+        }
+    };
     cfg.points = pa.points.source();
     cfg.samples = pa.samples;
     cfg.pairs = pa.pairs;
@@ -309,11 +404,29 @@ pub fn no_grasp_hint(
             collision_checked,
             orientations,
         }) => format!(
-            "all {collision_checked} collision-checked grasps collide with the object or the table at each of the {orientations} rolls; --sampler antipodal or --points surface gives other candidates"
+            "all {collision_checked} collision-checked grasps collide with the object or the table at each of the {orientations} rolls; {}",
+            match cfg.sampler {
+                grasp_planner::Sampler::Pairs => {
+                    "--sampler antipodal or --points surface gives other candidates"
+                }
+                // The antipodal candidates are where the fingers close; what collides is the
+                // rest of the object, too wide for them around every such place.
+                grasp_planner::Sampler::Antipodal => {
+                    "the open fingers do not fit around the object wherever they would close on it; --fingers wide opens to 0.075 m"
+                }
+            }
         ),
         Some(NoGraspReason::NoneFeasible { scored }) => format!(
             "{scored} candidates scored, none feasible; more --max-rounds or --pairs draw more"
         ),
+    }
+}
+
+/// What ranked a run's grasps, as the command line spells it: `pfc`, or the metric's name.
+pub fn ranking_name(cfg: &PlanConfig, metric: Option<MetricArg>) -> &'static str {
+    match cfg.ranking {
+        Ranking::Pfc(_) => "pfc",
+        Ranking::Metric => metric.unwrap_or(MetricArg::RobustForceClosure).cli_name(),
     }
 }
 
@@ -327,6 +440,7 @@ pub fn run(args: Args) -> Result<(), AppError> {
     let (cfg, widened) = config(
         &args.model,
         &args.planner,
+        Some(&args.pfc),
         args.metric,
         BoundDefaults::Physical,
     )?;
@@ -337,7 +451,7 @@ pub fn run(args: Args) -> Result<(), AppError> {
         plan(&mesh, &cfg, &bars).map_err(|e| AppError::BadInput(plan_error_message(&e)))?;
     bars.finish();
     if args.svg.is_some() || args.png.is_some() {
-        let svg = super::svg::plan_picture(&mesh, &result, &cfg, args.metric.cli_name());
+        let svg = super::svg::plan_picture(&mesh, &result, &cfg, ranking_name(&cfg, args.metric));
         super::svg::write_picture(&svg, args.svg.as_deref(), args.png.as_deref())?;
     }
     let message = result.stop_message(&cfg);
@@ -356,7 +470,8 @@ pub fn run(args: Args) -> Result<(), AppError> {
         params: ParamsJson {
             mesh: args.model.mesh.display().to_string(),
             scale: args.model.scale,
-            metric: args.metric.cli_name(),
+            profile: args.planner.profile.name(),
+            metric: ranking_name(&cfg, args.metric),
             sampler: cfg.sampler.name(),
             points: cfg.points.name(),
             samples: cfg.samples,
@@ -379,7 +494,10 @@ pub fn run(args: Args) -> Result<(), AppError> {
             max_rounds: cfg.max_rounds,
             check_depth: cfg.check_depth.name(),
             seed: cfg.seed,
-            normalization: normalization_rule(cfg.metric.higher_is_better()),
+            normalization: normalization_rule(match cfg.ranking {
+                Ranking::Metric => cfg.metric.higher_is_better(),
+                Ranking::Pfc(_) => true,
+            }),
             gripper: GripperJson::of(&cfg.gripper, widened),
         },
         mesh_report: MeshReportJson::of(&mesh),

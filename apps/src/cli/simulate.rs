@@ -156,11 +156,15 @@ fn bad(m: impl Into<String>) -> AppError {
     AppError::BadInput(m.into())
 }
 
-/// Reads the grasps of a `plan --json` file (see [`parse_grasps`]).
-fn read_grasps(path: &PathBuf) -> Result<Vec<SimGrasp>, AppError> {
+/// Reads the grasps of a `plan --json` file (see [`parse_grasps`]) and the gripper they were
+/// planned for (Baxter's narrow fingers, tips on the contacts, when the file does not say).
+fn read_grasps(path: &PathBuf) -> Result<(Vec<SimGrasp>, ParallelGripper), AppError> {
     let name = path.display();
     let text = std::fs::read_to_string(path).map_err(|e| bad(format!("--grasps {name}: {e}")))?;
-    parse_grasps(&text).map_err(|m| bad(format!("--grasps {name}: {m}")))
+    let fail = |m: String| bad(format!("--grasps {name}: {m}"));
+    let grasps = parse_grasps(&text).map_err(fail)?;
+    let gripper = crate::pick::grasps::plan_gripper(&text).map_err(fail)?;
+    Ok((grasps, gripper.unwrap_or_else(ParallelGripper::baxter)))
 }
 
 /// The grasps of a `plan --json` file (or a bare list) as `pick --grasps` reads them, each of
@@ -218,7 +222,7 @@ pub fn run(args: Args) -> Result<(), AppError> {
         &RepairOptions::default(),
     )
     .map_err(|e| bad(format!("--mesh {}: {e}", args.mesh.display())))?;
-    let grasps = read_grasps(&args.grasps)?;
+    let (grasps, gripper) = read_grasps(&args.grasps)?;
     let choice = args.collider.choice();
     let mass_source = match args.mass_from {
         MassFrom::Auto => MassSource::Auto,
@@ -260,7 +264,6 @@ pub fn run(args: Args) -> Result<(), AppError> {
         ..Protocol::default()
     };
     protocol.validate().map_err(|e| bad(e.to_string()))?;
-    let gripper = ParallelGripper::baxter();
     let say = |line: String| args.output.summary(&format!("{line}\n"));
     if let Some(d) = object.decomposition() {
         say(format!(

@@ -1,6 +1,7 @@
 //! Grasps from a file: the planner's JSON (`baxter-grasp plan --json`) or a bare list.
 
 use baxter_pick::PickGrasp;
+use gripper_collision::{GripperParams, ParallelGripper};
 use serde::Deserialize;
 
 use super::pose::MatrixJson;
@@ -65,6 +66,26 @@ pub fn parse_grasps_json(text: &str) -> Result<Vec<PickGrasp>, String> {
         .collect()
 }
 
+/// The gripper a plan file was planned for (`params.gripper`): its fingers, opening range
+/// and how far its fingertips reach past the contacts. `None` for a bare list, or a file that
+/// does not say.
+///
+/// # Errors
+/// A message when the file's gripper is not a valid one.
+pub fn plan_gripper(text: &str) -> Result<Option<ParallelGripper>, String> {
+    let Ok(v) = serde_json::from_str::<serde_json::Value>(text) else {
+        return Ok(None);
+    };
+    let Some(g) = v.pointer("/params/gripper") else {
+        return Ok(None);
+    };
+    let params: GripperParams = serde_json::from_value(g.clone())
+        .map_err(|e| format!("params.gripper: expected the planner's gripper record: {e}"))?;
+    ParallelGripper::new(params)
+        .map(Some)
+        .map_err(|e| format!("params.gripper: {e}"))
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -82,6 +103,23 @@ mod tests {
         let list = r#"[{"X_OG": [1,0,0,0, 0,1,0,0, 0,0,1,0.1, 0,0,0,1]}]"#;
         let g = parse_grasps_json(list).unwrap();
         assert_eq!(g[0].width, None);
+    }
+
+    #[test]
+    fn the_plan_says_which_gripper_it_planned_for() {
+        let mut p = *ParallelGripper::baxter().params();
+        p.contact_depth = 0.015;
+        let record = serde_json::json!({ "params": { "gripper": p }, "grasps": [] });
+        let g = plan_gripper(&record.to_string()).unwrap().unwrap();
+        assert_eq!(g.params().contact_depth, 0.015);
+        assert_eq!(plan_gripper(r#"[{"X_OG": []}]"#), Ok(None));
+        p.contact_depth = -1.0;
+        let bad = serde_json::json!({ "params": { "gripper": p } });
+        assert!(
+            plan_gripper(&bad.to_string())
+                .unwrap_err()
+                .contains("contact_depth")
+        );
     }
 
     #[test]
