@@ -135,6 +135,13 @@ pub fn plan_with(
         Ranking::Metric => cfg.metric.higher_is_better(),
         Ranking::Pfc(_) => true,
     };
+    // The pfc ranking's hold test and its one seed for every candidate: common random
+    // numbers, so two grasps' pfc differ by their geometry and not by their draws.
+    let pfc_ranking = match &cfg.ranking {
+        Ranking::Pfc(r) => Some((r, hold_model(cfg, r, mesh.mass_properties().p_OC))),
+        Ranking::Metric => None,
+    };
+    let pfc_seed = sub_seed(cfg.seed, 3);
     let mut timing = PlanTiming::default();
     let mut counts = PlanCounts::default();
     let mut warnings = Vec::new();
@@ -201,8 +208,8 @@ pub fn plan_with(
         let t = Instant::now();
         progress.stage("scoring", fresh.len() as u64);
         type ScoreOut = (f64, Option<Option<Roll>>, Option<Roll>);
-        let scores: Vec<Result<ScoreOut, String>> = match &cfg.ranking {
-            Ranking::Metric => {
+        let scores: Vec<Result<ScoreOut, String>> = match &pfc_ranking {
+            None => {
                 let score_all = || -> Vec<Result<f64, String>> {
                     fresh
                         .par_iter()
@@ -225,16 +232,9 @@ pub fn plan_with(
                     .map(|s| s.map(|v| (v, None, None)))
                     .collect()
             }
-            Ranking::Pfc(r) => {
-                let object = object
-                    .get_or_insert_with(build)
-                    .as_ref()
-                    .map_err(|e| PlanError::CollisionGeometry(e.clone()))?;
+            Some((r, hold)) => {
+                let object = geometry(&mut object, build)?;
                 let checks = checks(object, cfg, table_z)?;
-                let hold = hold_model(cfg, r, mesh.mass_properties().p_OC);
-                // One seed for every candidate: common random numbers, so two grasps' pfc
-                // differ by their geometry and not by their draws.
-                let pfc_seed = sub_seed(cfg.seed, 3);
                 fresh
                     .par_iter()
                     .map(|c| {
@@ -244,7 +244,7 @@ pub fn plan_with(
                                 mesh,
                                 &roll.X_OG,
                                 &cfg.gripper,
-                                &hold,
+                                hold,
                                 &r.noise,
                                 r.samples,
                                 pfc_seed,
@@ -273,7 +273,7 @@ pub fn plan_with(
                         counts.collision_rejected += usize::from(f.is_none());
                     }
                     let settled =
-                        !matches!(cfg.ranking, Ranking::Pfc(r) if r.reaching) || pfc_roll.is_none();
+                        !pfc_ranking.is_some_and(|(r, _)| r.reaching) || pfc_roll.is_none();
                     pool.push(Scored {
                         candidate: c,
                         score,
@@ -297,16 +297,11 @@ pub fn plan_with(
         let t = Instant::now();
         let mut feasible;
         loop {
-            if let Ranking::Pfc(r) = &cfg.ranking
+            if let Some((r, hold)) = &pfc_ranking
                 && r.reaching
             {
-                let object = object
-                    .get_or_insert_with(build)
-                    .as_ref()
-                    .map_err(|e| PlanError::CollisionGeometry(e.clone()))?;
+                let object = geometry(&mut object, build)?;
                 let checks = checks(object, cfg, table_z)?;
-                let hold = hold_model(cfg, r, mesh.mass_properties().p_OC);
-                let seed = sub_seed(cfg.seed, 3);
                 settle_top(&mut pool, cfg.top, |s| {
                     let Some(roll) = s.pfc_roll else {
                         return Ok(s.score);
@@ -316,10 +311,10 @@ pub fn plan_with(
                         &roll.X_OG,
                         &cfg.gripper,
                         &checks,
-                        &hold,
+                        hold,
                         &r.noise,
                         r.samples,
-                        seed,
+                        pfc_seed,
                     )
                     .map(|p| p.probability())
                 })?;
@@ -345,10 +340,7 @@ pub fn plan_with(
             if unchecked.is_empty() {
                 break;
             }
-            let object = object
-                .get_or_insert_with(build)
-                .as_ref()
-                .map_err(|e| PlanError::CollisionGeometry(e.clone()))?;
+            let object = geometry(&mut object, build)?;
             let checks = checks(object, cfg, table_z)?;
             progress.stage("collision", unchecked.len() as u64);
             let n = cfg.orientations;
@@ -501,6 +493,17 @@ pub fn plan_with(
         table_z,
         warnings,
     })
+}
+
+/// The run's collision geometry, built on first use; a build failure is the planner's error.
+fn geometry(
+    object: &mut Option<Result<ObjectGeometry, GripperCollisionError>>,
+    build: impl FnOnce() -> Result<ObjectGeometry, GripperCollisionError>,
+) -> Result<&ObjectGeometry, PlanError> {
+    object
+        .get_or_insert_with(build)
+        .as_ref()
+        .map_err(|e| PlanError::CollisionGeometry(e.clone()))
 }
 
 /// Recomputes, best first, the unsettled scores among the top `n` not-rejected candidates until

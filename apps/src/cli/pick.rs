@@ -531,7 +531,7 @@ pub fn run(args: Args) -> Result<(), AppError> {
     let mut setup = setup(&args, table_z)?;
     let inputs_ms = t0.elapsed().as_secs_f64() * 1e3;
 
-    let (grasps, grasps_source) = match &args.grasps {
+    let (grasps, grasps_source, depth) = match &args.grasps {
         Some(p) => {
             let text = read(p, "grasps file")?;
             let bad = |reason| AppError::BadInput(format!("grasps {}: {reason}", p.display()));
@@ -539,10 +539,7 @@ pub fn run(args: Args) -> Result<(), AppError> {
             let depth = plan_gripper(&text)
                 .map_err(bad)?
                 .map_or(0.0, |g| g.params().contact_depth);
-            setup.sequence.tool_offset_m = args
-                .tool_offset
-                .unwrap_or(grasp_planner::PAD_CENTRE_DEPTH - depth);
-            (GraspSource::Given(g), "file")
+            (GraspSource::Given(g), "file", depth)
         }
         None => {
             let (cfg, _) = config(
@@ -552,16 +549,18 @@ pub fn run(args: Args) -> Result<(), AppError> {
                 args.metric,
                 grasp_planner::BoundDefaults::Physical,
             )?;
-            setup.sequence.tool_offset_m = args
-                .tool_offset
-                .unwrap_or(grasp_planner::PAD_CENTRE_DEPTH - cfg.gripper.params().contact_depth);
+            let depth = cfg.gripper.params().contact_depth;
             let source = GraspSource::Plan {
                 config: Box::new(cfg),
                 reach_check: !args.no_reach_check,
             };
-            (source, "planned")
+            (source, "planned", depth)
         }
     };
+    // E, the pads' centre, sits this far behind G: the fingertips reach `depth` past it.
+    setup.sequence.tool_offset_m = args
+        .tool_offset
+        .unwrap_or(grasp_planner::PAD_CENTRE_DEPTH - depth);
     let plan_cfg = match &grasps {
         GraspSource::Plan { config, .. } => Some(config.as_ref()),
         GraspSource::Given(_) => None,
