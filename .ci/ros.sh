@@ -65,9 +65,10 @@ run() {
     fi
 }
 START=$(date +%s)
-# The build of .ci/test's workspace run (same packages and features), so nothing recompiles.
+# The build of .ci/test's workspace run (same profile, packages and features), so nothing
+# recompiles.
 source .ci/features
-ROS_CARGO=(cargo test --locked --workspace --features "$CI_FEATURES")
+ROS_CARGO=("${CI_CARGO_TEST[@]}")
 EXPECTED=5 run "${ROS_CARGO[@]}" --test ros_messages
 EXPECTED=12 run "${ROS_CARGO[@]}" --lib ros::
 # One scenario at a time: Baxter's topic names are global on the master.
@@ -76,6 +77,6 @@ EXPECTED=6 run "${ROS_CARGO[@]}" --test ros_baxter -- --test-threads=1
 EXPECTED=2 run "${ROS_CARGO[@]}" --test ros_pick -- --test-threads=1
 EXPECTED=1 run "${ROS_CARGO[@]}" --test ros_camera
 # The README's ROS block, as written: master, stand-in and pick from /tf, by the script.
-BAXTER_PROFILE=test BAXTER_ROS_PORT=$((PORT + 100)) scripts/ros-pick-example.sh "$LOG_DIR/ros-pick-example.json"
+BAXTER_PROFILE=ci BAXTER_ROS_PORT=$((PORT + 100)) scripts/ros-pick-example.sh "$LOG_DIR/ros-pick-example.json"
 grep -q '"success": true' "$LOG_DIR/ros-pick-example.json" || { echo "the README's ROS example did not place the cube" >&2; exit 1; }
 echo "--- ROS tests passed ($(( $(date +%s) - START )) s including the build)"

@@ -10,10 +10,10 @@ set -euo pipefail
 cd "$(dirname "$0")/.."
 
 OUT="${1:-ros-pick-example.json}"
-# CI sets `test` to reuse the build of the ROS tests.
+# CI sets `ci` to reuse the build of the ROS tests (the release profile with CI's features).
 PROFILE="${BAXTER_PROFILE:-release}"
 TARGET="${CARGO_TARGET_DIR:-target}"
-case "$PROFILE" in release) BIN="$TARGET/release" ;; *) BIN="$TARGET/debug" ;; esac
+case "$PROFILE" in release | ci) BIN="$TARGET/release" ;; *) BIN="$TARGET/debug" ;; esac
 PORT="${BAXTER_ROS_PORT:-11511}"
 WORK="$(mktemp -d)"
 PIDS=()
@@ -27,7 +27,7 @@ trap cleanup EXIT
 # With the tests' profile, build what CI's `cargo test` built (same packages and features, see
 # .ci/features), so nothing recompiles.
 case "$PROFILE" in
-    test) source .ci/features; cargo build --profile test --locked --workspace --features "$CI_FEATURES" --bins --tests ;;
+    ci) source .ci/features; cargo build --release --locked --workspace --features "$CI_FEATURES" --bins --tests ;;
     *) cargo build --profile "$PROFILE" --locked -p baxter-grasp --features ros --bins ;;
 esac
 
