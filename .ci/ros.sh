@@ -8,11 +8,15 @@ PORT="${BAXTER_ROS_PORT:-11411}"
 LOG_DIR="$(mktemp -d)"
 MASTER_PID=""
 
-cleanup() {
+stop_master() {
     if [ -n "$MASTER_PID" ] && kill -0 "$MASTER_PID" 2>/dev/null; then
         kill "$MASTER_PID" 2>/dev/null || true
         wait "$MASTER_PID" 2>/dev/null || true
     fi
+    MASTER_PID=""
+}
+cleanup() {
+    stop_master
     rm -rf "$LOG_DIR"
 }
 trap cleanup EXIT
@@ -31,7 +35,7 @@ if [ "${1:-}" = "--install-only" ]; then
     exit 0
 fi
 
-echo "--- rosmaster --core on 127.0.0.1:$PORT"
+echo "--- rosmaster --core on 127.0.0.1:$PORT, a fresh one per test binary"
 if (exec 3<>"/dev/tcp/127.0.0.1/$PORT") 2>/dev/null; then
     echo "port $PORT is already taken; set BAXTER_ROS_PORT" >&2
     exit 1
@@ -39,19 +43,28 @@ fi
 export ROS_MASTER_URI="http://127.0.0.1:$PORT"
 export ROS_IP=127.0.0.1
 export ROS_HOME="$LOG_DIR"
-ROS_LOG_DIR="$LOG_DIR" rosmaster --core -p "$PORT" -w 3 >"$LOG_DIR/master.log" 2>&1 &
-MASTER_PID=$!
-for _ in $(seq 1 100); do
-    if (exec 3<>"/dev/tcp/127.0.0.1/$PORT") 2>/dev/null; then break; fi
-    if ! kill -0 "$MASTER_PID" 2>/dev/null; then cat "$LOG_DIR/master.log" >&2; exit 1; fi
-    sleep 0.1
-done
-(exec 3<>"/dev/tcp/127.0.0.1/$PORT") 2>/dev/null || { echo "rosmaster did not come up" >&2; cat "$LOG_DIR/master.log" >&2; exit 1; }
+# A fresh master for each test binary: a master keeps every node that earlier scenarios started
+# and killed on its books and calls their dead URIs on each registration (3 worker threads);
+# in stop 25's runs a late binary once found it not answering for 30 s.
+start_master() {
+    stop_master
+    ROS_LOG_DIR="$LOG_DIR" rosmaster --core -p "$PORT" -w 3 >"$LOG_DIR/master.log" 2>&1 &
+    MASTER_PID=$!
+    for _ in $(seq 1 100); do
+        if (exec 3<>"/dev/tcp/127.0.0.1/$PORT") 2>/dev/null; then return 0; fi
+        if ! kill -0 "$MASTER_PID" 2>/dev/null; then cat "$LOG_DIR/master.log" >&2; exit 1; fi
+        sleep 0.1
+    done
+    echo "rosmaster did not come up" >&2
+    cat "$LOG_DIR/master.log" >&2
+    exit 1
+}
 
 echo "--- ROS tests (a missing master or rospy fails them)"
 export BAXTER_ROS_REQUIRED=1
 run() {
     local out="$LOG_DIR/test.log" status=0 ran
+    start_master
     "$@" 2>&1 | tee "$out" || status=$?
     if [ "$status" -ne 0 ]; then
         echo "--- failed ($status); the master's log:" >&2

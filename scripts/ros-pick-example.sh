@@ -68,4 +68,4 @@ PIDS+=($!)
 
 # The pose comes from /tf (frame `cube`, the mesh's file stem); the timeouts suit a busy machine.
 "$BIN/baxter-grasp" pick --backend ros --mesh "$WORK/cube.obj" --tf-frame cube \
-    --ros-startup-timeout 30 --ros-max-state-age 0.5 --ros-connection-timeout 2 --json "$OUT"
+    --ros-startup-timeout 30 --ros-max-state-age 1 --ros-connection-timeout 2 --json "$OUT"

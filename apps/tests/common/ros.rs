@@ -61,7 +61,7 @@ pub const BUSY_TIMEOUT_ARGS: [&str; 6] = [
     "--ros-startup-timeout",
     "30",
     "--ros-max-state-age",
-    "0.5",
+    "1.0",
     "--ros-connection-timeout",
     "2",
 ];
@@ -74,10 +74,11 @@ pub fn busy_options(uri: &str, name: &str) -> baxter_driver::ros::RosOptions {
     // Registering ~25 topics with Debian's (Python) master takes seconds on a busy 2-core
     // machine; the defaults are for a robot's dedicated computer.
     o.startup_timeout_s = 15.0;
-    // States published at 100 Hz arrive with pauses of up to ~1 s when the 2 cores are shared
-    // with compilers; the robot's defaults (0.1 s, 1 s) are for its dedicated computer and
-    // are unit-tested in baxter-driver. The killed stand-in is still reported within 2 s.
-    o.max_state_age_s = 0.5;
+    // States published at 100 Hz arrive with pauses of over 0.5 s on a loaded 2-core CI machine
+    // (0.507 s and 0.537 s seen in stop 25's runs, with nothing else compiling); the robot's
+    // defaults (0.1 s, 1 s) are for its dedicated computer and are unit-tested in
+    // baxter-driver. The killed stand-in is still reported within 2 s.
+    o.max_state_age_s = 1.0;
     o.connection_timeout_s = 2.0;
     o
 }
