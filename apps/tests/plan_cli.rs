@@ -891,3 +891,74 @@ fn a_mesh_in_the_wrong_units_is_told_to_pass_scale() {
         &["is the file in metres? --scale 0.001 reads millimetres"],
     );
 }
+
+#[test]
+fn verify_sim_reranks_the_best_grasps_by_their_trials() {
+    // A 3 x 3 x 8 cm bar standing on its end.
+    let mesh = write_obj(
+        &shapes::cuboid(Vector3::new(0.03, 0.03, 0.08)).unwrap(),
+        "verify_bar.obj",
+    );
+    let (r, v) = plan_json(
+        &mesh,
+        &[
+            "--profile",
+            "physical",
+            "--verify-sim",
+            "4",
+            "--verify-pool",
+            "8",
+            "--verify-budget",
+            "120",
+        ],
+    );
+    assert_eq!(r.code, 0, "{}", r.stderr);
+    assert_eq!(v["params"]["verify_sim"], 4);
+    let grasps = v["grasps"].as_array().unwrap();
+    assert_eq!(grasps.len(), 5);
+    let lower: Vec<f64> = grasps
+        .iter()
+        .map(|g| f(&g["simulated"]["wilson_95"][0]))
+        .collect();
+    assert!(lower.windows(2).all(|w| w[0] >= w[1]), "{lower:?}");
+    let mut ranks: Vec<u64> = grasps
+        .iter()
+        .map(|g| {
+            assert_eq!(g["simulated"]["trials"], 4);
+            g["simulated"]["planned_rank"].as_u64().unwrap()
+        })
+        .collect();
+    ranks.sort_unstable();
+    ranks.dedup();
+    assert_eq!(ranks.len(), 5, "five different grasps of the pool of 8");
+    assert!(ranks.iter().all(|&k| k < 8));
+    // Without the flag the grasps carry no trials.
+    let (_, plain) = plan_json(&mesh, &["--profile", "physical"]);
+    assert!(plain["grasps"][0].get("simulated").is_none());
+    assert_eq!(plain["params"]["verify_sim"], 0);
+    // A budget of 0 tries nothing: every grasp says so, in the planner's order.
+    let (_, none) = plan_json(
+        &mesh,
+        &[
+            "--profile",
+            "physical",
+            "--verify-sim",
+            "4",
+            "--verify-budget",
+            "0",
+        ],
+    );
+    let none = none["grasps"].as_array().unwrap();
+    assert_eq!(none.len(), 5);
+    assert!(none.iter().all(|g| g["simulated"].is_null()), "{none:?}");
+    let bad = run(&[
+        "plan",
+        "--mesh",
+        mesh.to_str().unwrap(),
+        "--verify-sim",
+        "4",
+        "--verify-budget",
+        "NaN",
+    ]);
+    bad.assert_exit(2, &["--verify-budget finite and >= 0"]);
+}

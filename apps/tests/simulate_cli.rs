@@ -270,3 +270,96 @@ fn evaluate_judges_every_metric_against_simulated_success() {
     assert_eq!(code, 2, "{stderr}");
     assert!(stderr.contains("candidates must be at least 1"), "{stderr}");
 }
+
+#[test]
+fn a_plan_for_the_object_at_rest_is_simulated_at_rest() {
+    let dir = scratch("rest");
+    // A 3 x 3 x 8 cm bar modelled leaning 40 degrees, past its balance angle of 20.6 degrees:
+    // the physical profile plans for it lying on its side, and says so.
+    let raw = shapes::cuboid(Vector3::new(0.03, 0.03, 0.08)).unwrap();
+    let tilt = UnitQuaternion::from_axis_angle(&Vector3::y_axis(), 40f64.to_radians());
+    let leaning = mesh_sampling::RawMesh::new(
+        raw.positions.iter().map(|p| tilt * p).collect(),
+        raw.triangles.clone(),
+    );
+    let mesh = write_raw(&dir, "leaning_bar.obj", &leaning);
+    let plan = dir.join("plan.json");
+    let (code, _, stderr) = run(&[
+        "plan",
+        "--mesh",
+        mesh.to_str().unwrap(),
+        "--profile",
+        "physical",
+        "--quiet",
+        "--json",
+        plan.to_str().unwrap(),
+    ]);
+    assert_eq!(code, 0, "{stderr}");
+    let p: Value = serde_json::from_str(&std::fs::read_to_string(&plan).unwrap()).unwrap();
+    assert_eq!(p["params"]["placement"], "rest");
+    assert_eq!(p["rest"]["pivots"], 1);
+    // Lying on a 3 x 8 cm side: the centre 1.5 cm up and 1.5 cm inside the support's edges.
+    assert!(
+        (p["rest"]["height"].as_f64().unwrap() - 0.015).abs() < 1e-9,
+        "{}",
+        p["rest"]
+    );
+    assert!(
+        (p["rest"]["margin"].as_f64().unwrap() - 0.015).abs() < 1e-9,
+        "{}",
+        p["rest"]
+    );
+    // The resting down direction is the bar's side, turned 40 degrees off O's -z.
+    let d = &p["rest"]["down_O"];
+    let down = Vector3::new(
+        d[0].as_f64().unwrap(),
+        d[1].as_f64().unwrap(),
+        d[2].as_f64().unwrap(),
+    );
+    assert!(
+        (down.angle(&-Vector3::z()).to_degrees() - 50.0).abs() < 1e-6,
+        "{down}"
+    );
+
+    let (code, stdout, stderr) = run(&[
+        "simulate",
+        "--mesh",
+        mesh.to_str().unwrap(),
+        "--grasps",
+        plan.to_str().unwrap(),
+        "--trials",
+        "4",
+        "--no-half-step",
+        "--json",
+        "-",
+    ]);
+    assert_eq!(code, 0, "{stderr}");
+    let v: Value = serde_json::from_str(&stdout).unwrap();
+    assert_eq!(v["placement"], "rest");
+    // The trials start with the bar on its side, the grasps turned with it: they hold.
+    let grasps = v["grasps"].as_array().unwrap();
+    let held: u64 = grasps
+        .iter()
+        .map(|g| g["successes"].as_u64().unwrap())
+        .sum();
+    let tried: u64 = grasps.iter().map(|g| g["trials"].as_u64().unwrap()).sum();
+    assert!(held * 10 >= tried * 8, "{held} of {tried} held: {stdout}");
+
+    // A bad resting record is refused with its field named.
+    let mut bad = p.clone();
+    bad["rest"]["R_TO_xyzw"] = json!([0.0, 0.0, 0.0, 2.0]);
+    let bad_plan = dir.join("bad_plan.json");
+    std::fs::write(&bad_plan, bad.to_string()).unwrap();
+    let (code, _, stderr) = run(&[
+        "simulate",
+        "--mesh",
+        mesh.to_str().unwrap(),
+        "--grasps",
+        bad_plan.to_str().unwrap(),
+    ]);
+    assert_eq!(code, 2, "{stderr}");
+    assert!(
+        stderr.contains("rest.R_TO_xyzw: expected a unit quaternion"),
+        "{stderr}"
+    );
+}

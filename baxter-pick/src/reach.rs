@@ -2,7 +2,9 @@
 //! grasps returned are ones the arm can execute ([`plan_grasps`], [`ReachCheck`]).
 
 use baxter_driver::{Robot, SimBaxter, SimConfig};
-use grasp_planner::{NoProgress, PlanConfig, PlanResult, Reach, RollFilter, plan, plan_with};
+use grasp_planner::{
+    NoProgress, Placement, PlanConfig, PlanResult, Reach, RollFilter, plan, plan_with,
+};
 use mesh_sampling::MeshSurface;
 use nalgebra::{DVector, Isometry3, Unit, Vector3};
 
@@ -105,6 +107,12 @@ pub fn plan_grasps(
     robot: Option<&mut dyn Robot>,
     reach_check: bool,
 ) -> Result<PickPlan, PickError> {
+    // The object lies at X_BO, a pose that is known: it is planned for as it lies, never for
+    // where it might tip to ([`Placement::Rest`] is for a mesh whose pose is not known).
+    let cfg = &PlanConfig {
+        placement: Placement::AsModelled,
+        ..cfg.clone()
+    };
     let unchecked = |note: Option<String>| -> Result<PickPlan, PickError> {
         let result = plan(mesh, cfg, &NoProgress)?;
         let grasps = from_plan(&result, cfg);

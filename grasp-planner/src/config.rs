@@ -128,6 +128,31 @@ impl Ranking {
     }
 }
 
+/// Where the object lies on the table while the planner plans for it.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Placement {
+    /// As modelled: the mesh's frame O with its z up and the table under its lowest point
+    /// (the course).
+    AsModelled,
+    /// At rest: where the object settles when put down as modelled (mesh-sampling's
+    /// [`resting_pose`](mesh_sampling::MeshSurface::resting_pose) about the mesh's centre of
+    /// mass). The planner plans in the table frame T of that pose and returns grasps in O;
+    /// [`crate::PlanResult::rest`] says how the object lies. An object already at rest keeps
+    /// its pose, so this differs from [`Placement::AsModelled`] only for objects that would
+    /// tip over.
+    Rest,
+}
+
+impl Placement {
+    /// A stable kebab-case name (for reports): `as-modelled` or `rest`.
+    pub fn name(self) -> &'static str {
+        match self {
+            Placement::AsModelled => "as-modelled",
+            Placement::Rest => "rest",
+        }
+    }
+}
+
 /// The parameters of [`Ranking::Pfc`]: the hold test's load and grip ([`crate::HoldModel`]'s
 /// fields other than friction, which is [`PlanConfig::mu`], and the centre of mass, which is
 /// the mesh's), the pose and friction noise, and the sample count.
@@ -192,6 +217,8 @@ pub const ANTIPODAL_MARGIN: f64 = 5.0 * std::f64::consts::PI / 180.0;
 pub struct PlanConfig {
     /// What orders the candidates: the metric (the course) or the probability of force closure.
     pub ranking: Ranking,
+    /// Where the object lies on the table: as modelled (the course) or where it comes to rest.
+    pub placement: Placement,
     /// Metric to rank by under [`Ranking::Metric`], with its parameters. A randomised metric's own seed is replaced by
     /// one derived from [`PlanConfig::seed`], so that one seed decides the whole run.
     pub metric: Metric,
@@ -257,6 +284,7 @@ impl PlanConfig {
         let p = *gripper.params();
         Self {
             ranking: Ranking::Metric,
+            placement: Placement::AsModelled,
             metric,
             sampler: Sampler::Pairs,
             antipodal_margin_rad: 0.0,
@@ -287,8 +315,8 @@ impl PlanConfig {
     /// Antipodal candidates with a [`ANTIPODAL_MARGIN`] cone margin, the pads' centre on the
     /// contacts ([`PAD_CENTRE_DEPTH`]), widths from [`CLOSING_MARGIN`] above the closed gap to
     /// [`OPENING_CLEARANCE`] per side below the fully open gap, the table height from the
-    /// fingers ([`min_height_for`] with [`TABLE_CLEARANCE`]), and [`Ranking::Pfc`] with its
-    /// defaults. Everything else is [`PlanConfig::course`]'s (its `metric` is kept for
+    /// fingers ([`min_height_for`] with [`TABLE_CLEARANCE`]), the object where it comes to rest
+    /// ([`Placement::Rest`]), and [`Ranking::Pfc`] with its defaults. Everything else is [`PlanConfig::course`]'s (its `metric` is kept for
     /// reports but does not rank).
     ///
     /// ```
@@ -338,6 +366,7 @@ impl PlanConfig {
         let course = Self::course(robust_force_closure());
         Ok(Self {
             ranking: Ranking::Pfc(PfcRanking::default()),
+            placement: Placement::Rest,
             sampler: Sampler::Antipodal,
             antipodal_margin_rad: ANTIPODAL_MARGIN,
             min_width,

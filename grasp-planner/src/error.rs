@@ -95,6 +95,10 @@ pub enum PlanError {
         /// mesh-sampling's reason.
         source: QueryError,
     },
+    /// [`crate::Placement::Rest`] found no resting pose (the mesh's centre of mass is outside
+    /// its vertices' hull, as for an open or inside-out scan).
+    #[error("placement rest: {0}")]
+    Rest(#[source] QueryError),
     /// A jaw's closing ray was refused by the mesh query (the grasp pose is not finite).
     #[error("closing jaw {jaw}: {source}")]
     JawRay {
@@ -114,6 +118,7 @@ impl PlanError {
             PlanError::Samples { .. } => Some("samples"),
             PlanError::Orientations(_) => Some("orientations"),
             PlanError::WrenchSpace(_) => Some("rho"),
+            PlanError::Rest(_) => Some("placement"),
             _ => None,
         }
     }

@@ -10,6 +10,7 @@ use grasp_sim::{
 };
 use mesh_sampling::MeshSurface;
 
+use crate::Placement;
 use crate::pfc::{HoldModel, PoseNoise, pfc};
 use crate::{
     PlanConfig, PlanError, PlannedGrasp, all_metrics, scorers, spread_candidates, sub_seed,
@@ -120,6 +121,11 @@ pub struct Judgement {
     pub collider: (grasp_sim::ColliderKind, Option<DecompositionReport>),
     /// Where the trials' mass centre and inertia came from ([`ObjectModel::mass_source`]).
     pub mass_source: MassSource,
+    /// How the object lay on the table under [`Placement::Rest`] (`None` as modelled); the
+    /// candidates are in O either way and the trials ran on the object in that pose.
+    pub rest: Option<mesh_sampling::RestingPose>,
+    /// Pose of O in the table frame T of the trials (the identity as modelled).
+    pub X_TO: nalgebra::Isometry3<f64>,
 }
 
 /// Draws `jc.candidates` executable candidates across `cfg.metric`'s ranking, scores each
@@ -131,6 +137,34 @@ pub struct Judgement {
 /// [`JudgeError::Plan`] for a configuration the planner refuses or a bad [`JudgeConfig`]
 /// field, [`JudgeError::Sim`] for an object or protocol grasp-sim refuses.
 pub fn judge(
+    mesh: &MeshSurface,
+    cfg: &PlanConfig,
+    jc: &JudgeConfig,
+) -> Result<Judgement, JudgeError> {
+    match cfg.placement {
+        Placement::AsModelled => judge_placed(mesh, cfg, jc),
+        Placement::Rest => {
+            // Candidates, scores and trials all on the object lying at rest (the trials start
+            // from the resting pose instead of tipping into it), reported in O.
+            let (rest, X_TO) = crate::plan::resting(mesh)?;
+            let cfg_T = PlanConfig {
+                placement: Placement::AsModelled,
+                ..cfg.clone()
+            };
+            let mut j = judge_placed(&mesh.transformed(&X_TO), &cfg_T, jc)?;
+            let X_OT = X_TO.inverse();
+            for c in &mut j.candidates {
+                c.grasp = c.grasp.transformed(&X_OT);
+            }
+            j.rest = Some(rest);
+            j.X_TO = X_TO;
+            Ok(j)
+        }
+    }
+}
+
+/// [`judge`] on a mesh already in the frame it lies in on the table.
+fn judge_placed(
     mesh: &MeshSurface,
     cfg: &PlanConfig,
     jc: &JudgeConfig,
@@ -248,5 +282,7 @@ pub fn judge(
         verdicts,
         collider: (object.kind(), object.decomposition().cloned()),
         mass_source: object.mass_source(),
+        rest: None,
+        X_TO: nalgebra::Isometry3::identity(),
     })
 }

@@ -20,7 +20,9 @@
 //! perturbed pose closing the jaws anew. [`spread_candidates`] draws executable candidates
 //! across a metric's whole score range, for judging metrics against physics.
 //!
-//! Frames: O is the object's mesh frame (z up, the table at the mesh's lowest z), G the grasp
+//! Frames: O is the object's mesh frame, T the table frame the planner plans in (z up, the
+//! table at the mesh's lowest z; T = O as modelled, O turned onto its resting face with
+//! [`Placement::Rest`]; grasps are returned in O either way), G the grasp
 //! frame of [`gripper_collision::ContactPair::frame_O`] (z the approach, y the closing axis, origin
 //! at the contacts' midpoint). Units are SI (m, rad, kg).
 //!
@@ -67,6 +69,8 @@ mod sampling;
 mod score;
 mod seed;
 mod spread;
+#[cfg(feature = "sim")]
+mod verify;
 
 pub use collision::{check, checks, collision_free_rolls};
 pub use compare::{
@@ -74,7 +78,7 @@ pub use compare::{
 };
 pub use config::{
     ANTIPODAL_MARGIN, CLOSING_MARGIN, CheckDepth, CollisionCheck, OPENING_CLEARANCE,
-    PAD_CENTRE_DEPTH, PfcRanking, PlanConfig, PointSource, Ranking, RhoChoice, Sampler,
+    PAD_CENTRE_DEPTH, PfcRanking, Placement, PlanConfig, PointSource, Ranking, RhoChoice, Sampler,
     robust_force_closure,
 };
 pub use error::PlanError;
@@ -101,6 +105,8 @@ pub use score::{
 };
 pub use seed::sub_seed;
 pub use spread::spread_candidates;
+#[cfg(feature = "sim")]
+pub use verify::{VerifiedGrasp, VerifyConfig, plan_verified, verify};
 
 #[cfg(doctest)]
 #[doc = include_str!("../README.md")]

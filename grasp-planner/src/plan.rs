@@ -8,16 +8,17 @@ use std::time::Instant;
 
 use grasp_metrics::GraspMetric;
 use gripper_collision::{GripperCollisionError, ObjectGeometry};
-use mesh_sampling::{CandidateGrasp, MeshSurface, StopReason};
+use mesh_sampling::{CandidateGrasp, MeshSurface, RestingPose, StopReason};
+use nalgebra::{Isometry3, Translation3, Vector3};
 use rayon::prelude::*;
 
 use crate::collision::{check, checks, collision_free_rolls};
 use crate::reach::{Checked, reach_candidates};
 use crate::{
-    CheckDepth, PfcRanking, PlanConfig, PlanCounts, PlanError, PlanResult, PlanStop, PlanTiming,
-    PlannedGrasp, PointSource, PoseNoise, Progress, Ranking, Reach, RhoChoice, Roll, Sampler,
-    Scorer, contact_model, draw_round, normalize, pfc, pfc_reaching, sample_points, sub_seed,
-    with_seed, wrench_space,
+    CheckDepth, PfcRanking, Placement, PlanConfig, PlanCounts, PlanError, PlanResult, PlanStop,
+    PlanTiming, PlannedGrasp, PointSource, PoseNoise, Progress, Ranking, Reach, RhoChoice, Roll,
+    Sampler, Scorer, contact_model, draw_round, normalize, pfc, pfc_reaching, sample_points,
+    sub_seed, with_seed, wrench_space,
 };
 
 /// `a` ranks before `b`: better score first, ties by draw order.
@@ -115,6 +116,51 @@ pub fn plan_with(
 ) -> Result<PlanResult, PlanError> {
     let t_all = Instant::now();
     validate(cfg)?;
+    match cfg.placement {
+        Placement::AsModelled => plan_placed(mesh, cfg, progress, reach, t_all),
+        Placement::Rest => {
+            if reach.is_some() {
+                // A robot's reach check needs the object's real pose, which is not the
+                // predicted one: a caller with a robot knows the pose and plans as modelled.
+                return Err(PlanError::Invalid {
+                    field: "placement",
+                    expected: "as-modelled with a reach check (the object's pose is known)",
+                    got: "rest".into(),
+                });
+            }
+            let (rest, X_TO) = resting(mesh)?;
+            let mesh_T = mesh.transformed(&X_TO);
+            let mut result = plan_placed(&mesh_T, cfg, progress, None, t_all)?;
+            let X_OT = X_TO.inverse();
+            for g in &mut result.grasps {
+                *g = g.transformed(&X_OT);
+            }
+            result.rest = Some(rest);
+            result.X_TO = X_TO;
+            result.timing.planning = ms(t_all);
+            Ok(result)
+        }
+    }
+}
+
+/// Where the object settles when put down as modelled, about the mesh's centre of mass, and
+/// the pose `X_TO` of O on the table that it gives (a rotation).
+pub(crate) fn resting(mesh: &MeshSurface) -> Result<(RestingPose, Isometry3<f64>), PlanError> {
+    let rest = mesh
+        .resting_pose(&mesh.mass_properties().p_OC, &-Vector3::z())
+        .map_err(PlanError::Rest)?;
+    let X_TO = Isometry3::from_parts(Translation3::identity(), rest.R_TO);
+    Ok((rest, X_TO))
+}
+
+/// [`plan_with`] on a mesh already in the frame it is planned in (its z up, the table under it).
+fn plan_placed(
+    mesh: &MeshSurface,
+    cfg: &PlanConfig,
+    progress: &dyn Progress,
+    reach: Option<&Reach<'_>>,
+    t_all: Instant,
+) -> Result<PlanResult, PlanError> {
     if let Some(r) = reach
         && (r.max_rolls == 0
             || r.max_grasps == 0
@@ -491,6 +537,8 @@ pub fn plan_with(
         timing,
         rho: space.rho(),
         table_z,
+        rest: None,
+        X_TO: Isometry3::identity(),
         warnings,
     })
 }

@@ -79,7 +79,11 @@ impl PlanResult {
         }
         let c = &self.counts;
         let r = &c.rejected;
-        let b = &mesh.report().bounding_box;
+        // The extent on the table, in the frame the run planned in.
+        let b = match self.rest {
+            Some(_) => mesh.transformed(&self.X_TO).report().bounding_box,
+            None => mesh.report().bounding_box,
+        };
         let extent = b.max - b.min;
         Some(if c.scored == 0 && r.width >= r.too_low {
             NoGraspReason::Width {
@@ -128,6 +132,8 @@ mod tests {
             timing: PlanTiming::default(),
             rho: 0.05,
             table_z: 0.0,
+            rest: None,
+            X_TO: nalgebra::Isometry3::identity(),
             warnings: Vec::new(),
         }
     }

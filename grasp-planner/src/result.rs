@@ -1,6 +1,6 @@
 //! What a planning run returns: the grasps, why it stopped, counts and timings.
 
-use mesh_sampling::{CandidateGrasp, Rejections};
+use mesh_sampling::{CandidateGrasp, Rejections, RestingPose};
 use nalgebra::Isometry3;
 
 /// Why planning stopped.
@@ -60,6 +60,24 @@ pub struct PlannedGrasp {
 }
 
 impl PlannedGrasp {
+    /// The same grasp after the object moves by `X_AO`: contacts, normals and every roll's
+    /// pose re-expressed in frame A (scores, widths and roll indices kept).
+    pub fn transformed(&self, X_AO: &Isometry3<f64>) -> Self {
+        Self {
+            candidate: self.candidate.transformed(X_AO),
+            X_OG: X_AO * self.X_OG,
+            rolls: self
+                .rolls
+                .iter()
+                .map(|r| Roll {
+                    X_OG: X_AO * r.X_OG,
+                    ..*r
+                })
+                .collect(),
+            ..self.clone()
+        }
+    }
+
     /// The collision-free rolls other than the chosen one, nearest roll first (ties by index).
     pub fn other_rolls(&self, orientations: usize) -> Vec<Roll> {
         let n = orientations.max(1);
@@ -135,8 +153,15 @@ pub struct PlanResult {
     pub timing: PlanTiming,
     /// The rho used (m).
     pub rho: f64,
-    /// The table height used: z in O of the mesh's lowest point (m).
+    /// The table height used: z in the table frame T of the mesh's lowest point (m); T is O
+    /// under [`crate::Placement::AsModelled`].
     pub table_z: f64,
+    /// How the object lies on the table under [`crate::Placement::Rest`] (`None` as modelled).
+    /// The grasps are in O all the same; `X_TO` turns them into the table frame.
+    pub rest: Option<RestingPose>,
+    /// Pose of O in the table frame T the planner planned in (a rotation: [`RestingPose::R_TO`]
+    /// at rest, the identity as modelled).
+    pub X_TO: Isometry3<f64>,
     /// Things the user should know (vertices used once, the first metric error, ...).
     pub warnings: Vec<String>,
 }

@@ -39,6 +39,19 @@ pub fn spread_candidates(
             got: "0".into(),
         });
     }
+    if cfg.placement == crate::Placement::Rest {
+        let (_, X_TO) = crate::plan::resting(mesh)?;
+        let cfg_T = PlanConfig {
+            placement: crate::Placement::AsModelled,
+            ..cfg.clone()
+        };
+        let X_OT = X_TO.inverse();
+        let mut grasps = spread_candidates(&mesh.transformed(&X_TO), &cfg_T, n)?;
+        for g in &mut grasps {
+            *g = g.transformed(&X_OT);
+        }
+        return Ok(grasps);
+    }
     let model = contact_model(cfg.mu, cfg.facets, cfg.gamma)?;
     let space = wrench_space(mesh, cfg.rho)?;
     let scorer = Scorer::new(with_seed(cfg.metric, sub_seed(cfg.seed, 2)), model, space);

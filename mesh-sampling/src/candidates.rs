@@ -31,6 +31,19 @@ impl CandidateGrasp {
         }
     }
 
+    /// The same contacts after the object moves by `X_AO` (points and normals re-expressed in
+    /// frame A; the width is kept).
+    pub fn transformed(&self, X_AO: &nalgebra::Isometry3<f64>) -> Self {
+        let moved = |c: &SurfacePoint| SurfacePoint {
+            p_OS: X_AO * c.p_OS,
+            n_out_O: X_AO.rotation * c.n_out_O,
+        };
+        Self {
+            contacts: [moved(&self.contacts[0]), moved(&self.contacts[1])],
+            width: self.width,
+        }
+    }
+
     /// Midpoint between the contacts (m, frame O): where the gripper centre goes.
     pub fn centre(&self) -> Point3<f64> {
         nalgebra::center(&self.contacts[0].p_OS, &self.contacts[1].p_OS)

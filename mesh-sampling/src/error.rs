@@ -133,6 +133,13 @@ pub enum QueryError {
         /// Edges whose triangles do not traverse them equally often in both directions.
         inconsistent_edges: usize,
     },
+    /// No resting pose on a table: the centre of mass is outside the vertices' hull, or the
+    /// toppling walk did not end.
+    #[error("no resting pose: {reason}")]
+    NoRestingPose {
+        /// What went wrong, with the values involved.
+        reason: String,
+    },
 }
 
 /// Why a sampler could not run.

@@ -172,6 +172,9 @@ pub fn plan_error_message(e: &PlanError) -> String {
         } => format!(
             "width bounds must be finite with 0 <= --min-width < --max-width, got [{min_width}, {max_width}] m"
         ),
+        PlanError::Rest(source) => format!(
+            "the physical profile plans for the object where it comes to rest, and found none ({source}); --profile course plans for it as modelled"
+        ),
         other => other.to_string(),
     }
 }
@@ -253,5 +256,15 @@ mod tests {
             max_width: 0.01,
         };
         assert!(plan_error_message(&e).contains("--min-width < --max-width"));
+        let e = PlanError::Rest(mesh_sampling::QueryError::NoRestingPose {
+            reason: "the centre of mass [0.0, 0.0, 0.0] (m, frame O) is not inside the hull".into(),
+        });
+        let m = plan_error_message(&e);
+        assert!(
+            m.contains("comes to rest")
+                && m.contains("not inside the hull")
+                && m.contains("--profile course"),
+            "{m}"
+        );
     }
 }

@@ -114,6 +114,11 @@ pub struct EvaluateJson {
     pub collider_note: Option<String>,
     /// `mesh` or `hull` (an open mesh's mass centre and inertia come from its convex hull).
     pub mass_from: &'static str,
+    /// `as-modelled`, or `rest`: candidates and trials on the object where it comes to rest.
+    pub placement: &'static str,
+    /// The resting pose under placement `rest` (the candidates' poses stay in O).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub rest: Option<super::plan::RestJson>,
     /// Candidates judged (those with at least one valid trial).
     pub candidates: Vec<CandidateJson>,
     /// Per metric.
@@ -226,6 +231,12 @@ fn report(args: &Args, j: &Judgement, t0: Instant) -> EvaluateJson {
         collider: kind.name(),
         collider_note: collider_note(*kind, decomposition.as_ref()),
         mass_from: j.mass_source.name(),
+        placement: if j.rest.is_some() {
+            "rest"
+        } else {
+            "as-modelled"
+        },
+        rest: j.rest.as_ref().map(super::plan::RestJson::of),
         candidates,
         verdicts,
         timing_ms: (!args.output.no_timing).then(|| t0.elapsed().as_secs_f64() * 1e3),

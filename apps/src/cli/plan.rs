@@ -15,8 +15,8 @@ use super::{ModelArgs, OutputArgs, load_mesh};
 use crate::error::AppError;
 use grasp_metrics::GraspMetric;
 use grasp_planner::{
-    BoundDefaults, Bounds, NoGraspReason, PlanConfig, PlanResult, PoseNoise, Ranking,
-    normalization_rule, plan,
+    BoundDefaults, Bounds, JudgeError, NoGraspReason, PlanConfig, PlanError, PlanResult, PoseNoise,
+    Ranking, VerifyConfig, normalization_rule, plan, plan_verified,
 };
 
 /// Arguments of `plan`.
@@ -33,6 +33,19 @@ pub struct Args {
     pub planner: PlannerArgs,
     #[command(flatten)]
     pub pfc: PfcArgs,
+    /// Try the best `--verify-pool` grasps in physics (grasp-sim, the automatic collider, the
+    /// object placed as planned, `--mass`), N trials each within `--verify-budget`, and return
+    /// the best `--top` by the lower end of their 95 % success interval, each with its rate in
+    /// the JSON. 0: off.
+    #[arg(long, value_name = "N", default_value_t = 0)]
+    pub verify_sim: usize,
+    /// How many of the planner's best grasps `--verify-sim` tries (at least `--top`).
+    #[arg(long, default_value_t = 10)]
+    pub verify_pool: usize,
+    /// Wall-time budget (s) of `--verify-sim`: grasps left when it is spent keep the planner's
+    /// order behind the tried ones.
+    #[arg(long, default_value_t = 3.0)]
+    pub verify_budget: f64,
     /// Draw the selected grasps to this SVG file.
     #[arg(long)]
     pub svg: Option<PathBuf>,
@@ -176,6 +189,8 @@ pub struct ParamsJson {
     pub scale: f64,
     /// `course` or `physical`.
     pub profile: &'static str,
+    /// `as-modelled` (the mesh's z up) or `rest` (where the object settles; see `rest`).
+    pub placement: &'static str,
     /// What ranked the grasps: a metric's name or `pfc`.
     pub metric: &'static str,
     pub sampler: &'static str,
@@ -200,15 +215,50 @@ pub struct ParamsJson {
     pub table_clearance: f64,
     /// `narrow` or `wide`.
     pub fingers: &'static str,
-    /// Table height (m, z in O): the mesh's lowest point.
+    /// Table height (m, z in the table frame T; T = O as modelled): the mesh's lowest point.
     pub table_z: f64,
     pub max_rounds: usize,
     /// `"top"` or `"until-top"` (see `--check-depth`).
     pub check_depth: &'static str,
     pub seed: u64,
+    /// Physics trials per grasp of `--verify-sim` (0: off).
+    pub verify_sim: usize,
     /// How `normalized_score` is computed.
     pub normalization: &'static str,
     pub gripper: GripperJson,
+}
+
+/// The resting pose the plan is for: the object put down as modelled, toppled onto a stable
+/// face (mesh-sampling's `resting_pose`). The grasps stay in O.
+#[derive(Debug, Serialize)]
+pub struct RestJson {
+    /// Orientation of O on the table, frame T (z up), as a quaternion `[x, y, z, w]`.
+    pub R_TO_xyzw: [f64; 4],
+    /// The direction into the table at rest (unit, frame O).
+    pub down_O: [f64; 3],
+    /// How far the mass centre's projection is inside the support polygon (m).
+    pub margin: f64,
+    /// Height of the mass centre above the table (m).
+    pub height: f64,
+    /// Pivots from the modelled pose to the resting one (0: it already rested as modelled).
+    pub pivots: usize,
+    /// The mesh vertices on the table (the support polygon's corners).
+    pub support_vertices: Vec<u32>,
+}
+
+impl RestJson {
+    /// The record of `rest`.
+    pub fn of(rest: &mesh_sampling::RestingPose) -> Self {
+        let q = rest.R_TO.quaternion();
+        Self {
+            R_TO_xyzw: [q.i, q.j, q.k, q.w],
+            down_O: v3(&rest.down_O),
+            margin: rest.margin,
+            height: rest.height,
+            pivots: rest.pivots,
+            support_vertices: rest.support.clone(),
+        }
+    }
 }
 
 /// One returned grasp.
@@ -232,6 +282,25 @@ pub struct GraspJson {
     pub X_OG: [[f64; 4]; 4],
     /// Sampling round (0-based) that drew it.
     pub round: usize,
+    /// Its physics trials under `--verify-sim` (absent without it; `null` when the budget ran
+    /// out before it).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub simulated: Option<Option<VerifiedJson>>,
+}
+
+/// One grasp's `--verify-sim` trials.
+#[derive(Debug, Serialize)]
+pub struct VerifiedJson {
+    /// Its rank (0-based) in the planner's order before the trials.
+    pub planned_rank: usize,
+    pub successes: usize,
+    pub trials: usize,
+    /// Trials with a valid outcome.
+    pub valid: usize,
+    /// `successes / valid`, `null` without a valid trial.
+    pub success_rate: Option<f64>,
+    /// The rate's 95 % Wilson interval: the grasps are ranked by its lower end.
+    pub wilson_95: [f64; 2],
 }
 
 /// Wall time per stage (ms).
@@ -270,6 +339,9 @@ pub struct CountsJson {
 pub struct PlanJson {
     pub params: ParamsJson,
     pub mesh_report: MeshReportJson,
+    /// How the object lies on the table the grasps were planned for (placement `rest`).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub rest: Option<RestJson>,
     pub grasps: Vec<GraspJson>,
     #[serde(skip_serializing_if = "Option::is_none")]
     pub timing_ms: Option<TimingJson>,
@@ -447,8 +519,30 @@ pub fn run(args: Args) -> Result<(), AppError> {
     let mesh = load_mesh(&args.model)?;
     let load_ms = t0.elapsed().as_secs_f64() * 1e3;
     let bars = Bars::new(args.output.quiet);
-    let result =
-        plan(&mesh, &cfg, &bars).map_err(|e| AppError::BadInput(plan_error_message(&e)))?;
+    let (result, verified) = if args.verify_sim > 0 {
+        let vc = VerifyConfig {
+            pool: args.verify_pool,
+            budget_s: args.verify_budget,
+            mass_kg: args.model.mass,
+            ..VerifyConfig::new(args.verify_sim)
+        };
+        let (result, verified) = plan_verified(&mesh, &cfg, &bars, &vc).map_err(|e| match e {
+            JudgeError::Plan(PlanError::Invalid {
+                field: "verify",
+                got,
+                ..
+            }) => AppError::BadInput(format!(
+                "--verify-sim must be at least 1 and --verify-budget finite and >= 0 (s), got {got}"
+            )),
+            JudgeError::Plan(p) => AppError::BadInput(plan_error_message(&p)),
+            JudgeError::Sim(s) => AppError::BadInput(format!("--verify-sim: {s}")),
+        })?;
+        (result, Some(verified))
+    } else {
+        let result =
+            plan(&mesh, &cfg, &bars).map_err(|e| AppError::BadInput(plan_error_message(&e)))?;
+        (result, None)
+    };
     bars.finish();
     if args.svg.is_some() || args.png.is_some() {
         let svg = super::svg::plan_picture(&mesh, &result, &cfg, ranking_name(&cfg, args.metric));
@@ -471,6 +565,7 @@ pub fn run(args: Args) -> Result<(), AppError> {
             mesh: args.model.mesh.display().to_string(),
             scale: args.model.scale,
             profile: args.planner.profile.name(),
+            placement: cfg.placement.name(),
             metric: ranking_name(&cfg, args.metric),
             sampler: cfg.sampler.name(),
             points: cfg.points.name(),
@@ -494,6 +589,7 @@ pub fn run(args: Args) -> Result<(), AppError> {
             max_rounds: cfg.max_rounds,
             check_depth: cfg.check_depth.name(),
             seed: cfg.seed,
+            verify_sim: args.verify_sim,
             normalization: normalization_rule(match cfg.ranking {
                 Ranking::Metric => cfg.metric.higher_is_better(),
                 Ranking::Pfc(_) => true,
@@ -501,10 +597,12 @@ pub fn run(args: Args) -> Result<(), AppError> {
             gripper: GripperJson::of(&cfg.gripper, widened),
         },
         mesh_report: MeshReportJson::of(&mesh),
+        rest: result.rest.as_ref().map(RestJson::of),
         grasps: result
             .grasps
             .iter()
-            .map(|g| GraspJson {
+            .enumerate()
+            .map(|(i, g)| GraspJson {
                 contacts: g.candidate.contacts.map(|c| p3(&c.p_OS)),
                 normals: g.candidate.contacts.map(|c| v3(&c.n_out_O)),
                 width: g.candidate.width,
@@ -514,6 +612,17 @@ pub fn run(args: Args) -> Result<(), AppError> {
                 roll_angle: g.theta,
                 X_OG: rows4(&g.X_OG),
                 round: g.round,
+                simulated: verified.as_ref().map(|v| {
+                    let v = &v[i];
+                    v.simulated.as_ref().map(|s| VerifiedJson {
+                        planned_rank: v.planned_rank,
+                        successes: s.successes,
+                        trials: s.trials,
+                        valid: s.valid(),
+                        success_rate: s.success_rate(),
+                        wilson_95: [s.wilson_95.0, s.wilson_95.1],
+                    })
+                }),
             })
             .collect(),
         timing_ms: (!args.output.no_timing).then(|| TimingJson {
@@ -594,6 +703,23 @@ fn summary(args: &Args, j: &PlanJson) -> String {
             g.roll_index,
             g.roll_angle.to_degrees()
         );
+        match &g.simulated {
+            Some(Some(v)) => {
+                let _ = writeln!(
+                    s,
+                    "     held {} of {} valid trials (95 % [{:.2}, {:.2}]), planner's #{}",
+                    v.successes,
+                    v.valid,
+                    v.wilson_95[0],
+                    v.wilson_95[1],
+                    v.planned_rank + 1
+                );
+            }
+            Some(None) => {
+                let _ = writeln!(s, "     not simulated: the --verify-budget ran out");
+            }
+            None => {}
+        }
     }
     let _ = writeln!(s, "{}", j.message);
     for w in &j.warnings {

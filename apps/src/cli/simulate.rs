@@ -8,6 +8,7 @@ use grasp_sim::{
 };
 use gripper_collision::ParallelGripper;
 use mesh_sampling::{LoadOptions, MeshSurface, RepairOptions};
+use nalgebra::{Isometry3, Translation3, UnitQuaternion};
 use serde::Serialize;
 
 use super::OutputArgs;
@@ -146,6 +147,9 @@ struct SimulateJson {
     seed: u64,
     /// `mesh` or `hull`.
     mass_from: &'static str,
+    /// `as-modelled`, or `rest` when the plan was made for the object at rest and the trials
+    /// start with it there.
+    placement: &'static str,
     grasps: Vec<GraspResultJson>,
     #[serde(skip_serializing_if = "Option::is_none")]
     timing_ms: Option<f64>,
@@ -156,15 +160,30 @@ fn bad(m: impl Into<String>) -> AppError {
     AppError::BadInput(m.into())
 }
 
-/// Reads the grasps of a `plan --json` file (see [`parse_grasps`]) and the gripper they were
-/// planned for (Baxter's narrow fingers, tips on the contacts, when the file does not say).
-fn read_grasps(path: &PathBuf) -> Result<(Vec<SimGrasp>, ParallelGripper), AppError> {
+/// What a `plan --json` file says to simulate.
+struct PlanFile {
+    grasps: Vec<SimGrasp>,
+    /// The gripper they were planned for (Baxter's narrow fingers when the file does not say).
+    gripper: ParallelGripper,
+    /// The orientation `R_TO` of the object on the table they were planned for (`None`: as
+    /// modelled).
+    rest: Option<UnitQuaternion<f64>>,
+}
+
+/// Reads the grasps of a `plan --json` file (see [`parse_grasps`]), their gripper and the
+/// object's placement.
+fn read_grasps(path: &PathBuf) -> Result<PlanFile, AppError> {
     let name = path.display();
     let text = std::fs::read_to_string(path).map_err(|e| bad(format!("--grasps {name}: {e}")))?;
     let fail = |m: String| bad(format!("--grasps {name}: {m}"));
     let grasps = parse_grasps(&text).map_err(fail)?;
     let gripper = crate::pick::grasps::plan_gripper(&text).map_err(fail)?;
-    Ok((grasps, gripper.unwrap_or_else(ParallelGripper::baxter)))
+    let rest = crate::pick::grasps::plan_rest(&text).map_err(fail)?;
+    Ok(PlanFile {
+        grasps,
+        gripper: gripper.unwrap_or_else(ParallelGripper::baxter),
+        rest,
+    })
 }
 
 /// The grasps of a `plan --json` file (or a bare list) as `pick --grasps` reads them, each of
@@ -222,7 +241,26 @@ pub fn run(args: Args) -> Result<(), AppError> {
         &RepairOptions::default(),
     )
     .map_err(|e| bad(format!("--mesh {}: {e}", args.mesh.display())))?;
-    let (grasps, gripper) = read_grasps(&args.grasps)?;
+    let PlanFile {
+        mut grasps,
+        gripper,
+        rest,
+    } = read_grasps(&args.grasps)?;
+    // A plan made for the object at rest is tried on the object at rest: the trials start
+    // with the mesh turned onto the face the plan found, the grasps turned with it, instead of
+    // letting it tip into some pose the plan did not see.
+    let mesh = match rest {
+        Some(R_TO) => {
+            let X_TO = Isometry3::from_parts(Translation3::identity(), R_TO);
+            grasps = grasps
+                .iter()
+                .map(|g| SimGrasp::new(X_TO * g.X_OG(), g.width()))
+                .collect::<Result<_, _>>()
+                .map_err(|e| bad(format!("--grasps: {e}")))?;
+            mesh.transformed(&X_TO)
+        }
+        None => mesh,
+    };
     let choice = args.collider.choice();
     let mass_source = match args.mass_from {
         MassFrom::Auto => MassSource::Auto,
@@ -311,6 +349,11 @@ pub fn run(args: Args) -> Result<(), AppError> {
         dt: protocol.engine.dt,
         seed: args.seed,
         mass_from: object.mass_source().name(),
+        placement: if rest.is_some() {
+            "rest"
+        } else {
+            "as-modelled"
+        },
         grasps: results,
         timing_ms: (!args.output.no_timing).then(|| t0.elapsed().as_secs_f64() * 1e3),
         warnings,

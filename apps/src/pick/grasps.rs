@@ -2,6 +2,7 @@
 
 use baxter_pick::PickGrasp;
 use gripper_collision::{GripperParams, ParallelGripper};
+use nalgebra::{Quaternion, UnitQuaternion};
 use serde::Deserialize;
 
 use super::pose::MatrixJson;
@@ -84,6 +85,30 @@ pub fn plan_gripper(text: &str) -> Result<Option<ParallelGripper>, String> {
     ParallelGripper::new(params)
         .map(Some)
         .map_err(|e| format!("params.gripper: {e}"))
+}
+
+/// The orientation `R_TO` of the object on the table that a plan file was planned for
+/// (`rest.R_TO_xyzw`, written under placement `rest`); `None` for a bare list or a plan made
+/// as modelled.
+///
+/// # Errors
+/// A message when the record is not a unit quaternion.
+pub fn plan_rest(text: &str) -> Result<Option<UnitQuaternion<f64>>, String> {
+    let Ok(v) = serde_json::from_str::<serde_json::Value>(text) else {
+        return Ok(None);
+    };
+    let Some(q) = v.pointer("/rest/R_TO_xyzw") else {
+        return Ok(None);
+    };
+    let q: [f64; 4] = serde_json::from_value(q.clone())
+        .map_err(|e| format!("rest.R_TO_xyzw: expected 4 numbers [x, y, z, w]: {e}"))?;
+    let raw = Quaternion::new(q[3], q[0], q[1], q[2]);
+    if !(q.iter().all(|c| c.is_finite()) && (raw.norm() - 1.0).abs() < 1e-6) {
+        return Err(format!(
+            "rest.R_TO_xyzw: expected a unit quaternion, got {q:?}"
+        ));
+    }
+    Ok(Some(UnitQuaternion::new_normalize(raw)))
 }
 
 #[cfg(test)]

@@ -1,0 +1,189 @@
+//! Checking the planner's best grasps in physics before returning them: each is tried in
+//! grasp-sim, and the grasps are re-ranked by the lower end of their success interval.
+
+use std::time::{Duration, Instant};
+
+use grasp_sim::{
+    ColliderChoice, DecompositionParams, MassSource, ObjectModel, Protocol, SimGrasp, TrialSummary,
+    simulate,
+};
+use mesh_sampling::MeshSurface;
+
+use crate::judge::JudgeError;
+use crate::{PlanConfig, PlanResult, PlannedGrasp, Progress, plan, sub_seed};
+
+/// How [`verify`] simulates.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct VerifyConfig {
+    /// Trials per grasp (at least 1).
+    pub trials: usize,
+    /// Wall-time budget (s) for building the physics model and the trials: grasps are tried in
+    /// the planner's order while it lasts, the rest keep that order behind them.
+    pub budget_s: f64,
+    /// The trial protocol (its `trials` and `object_mass` are replaced by `trials` and
+    /// `mass_kg`).
+    pub protocol: Protocol,
+    /// The object's collider in the trials.
+    pub collider: ColliderChoice,
+    /// Where the trials' mass centre and inertia come from.
+    pub mass_source: MassSource,
+    /// The object's mass (kg).
+    pub mass_kg: f64,
+    /// How many grasps [`plan_verified`] asks the planner for and tries (at least
+    /// [`PlanConfig::top`]); the best `top` of them after the trials are returned.
+    pub pool: usize,
+}
+
+impl VerifyConfig {
+    /// `trials` trials per grasp within 3 s, grasp-sim's default protocol, the automatic
+    /// collider and mass source, 0.25 kg (the course's mass), a pool of 10 grasps.
+    pub fn new(trials: usize) -> Self {
+        Self {
+            pool: 10,
+            trials,
+            budget_s: 3.0,
+            protocol: Protocol::default(),
+            collider: ColliderChoice::Auto,
+            mass_source: MassSource::Auto,
+            mass_kg: 0.25,
+        }
+    }
+}
+
+/// A grasp as [`verify`] returns it.
+#[derive(Debug, Clone)]
+pub struct VerifiedGrasp {
+    /// The planner's grasp (frame O).
+    pub grasp: PlannedGrasp,
+    /// Its rank (0-based) in the planner's order.
+    pub planned_rank: usize,
+    /// Its trials, `None` when the budget ran out before it.
+    pub simulated: Option<TrialSummary>,
+}
+
+impl VerifiedGrasp {
+    /// The lower end of the success rate's 95 % Wilson interval; `None` when not simulated
+    /// or when no trial was valid.
+    pub fn lower_bound(&self) -> Option<f64> {
+        let s = self.simulated.as_ref()?;
+        s.success_rate().map(|_| s.wilson_95.0)
+    }
+}
+
+/// Simulates `result`'s grasps (the planner's run on `mesh` with `cfg`) in the planner's order
+/// until `vc.budget_s` is spent, each with `vc.trials` trials seeded from `cfg.seed`, on the
+/// object placed as the planner placed it (at rest under [`crate::Placement::Rest`]), and
+/// returns every grasp: the simulated ones first, by the lower end of their 95 % Wilson
+/// interval (ties in the planner's order), then the others in the planner's order.
+///
+/// ```
+/// use grasp_planner::{NoProgress, PlanConfig, VerifyConfig, plan, verify};
+/// use mesh_sampling::{MeshSurface, RepairOptions, shapes};
+/// use nalgebra::Vector3;
+/// let bar = MeshSurface::from_raw(
+///     shapes::cuboid(Vector3::new(0.03, 0.03, 0.08)).unwrap(),
+///     &RepairOptions::default(),
+/// )
+/// .unwrap();
+/// let cfg = PlanConfig { pairs: 120, ..PlanConfig::physical() };
+/// let result = plan(&bar, &cfg, &NoProgress).unwrap();
+/// let checked = verify(&bar, &cfg, &result, &VerifyConfig::new(4)).unwrap();
+/// assert_eq!(checked.len(), result.grasps.len());
+/// let bounds: Vec<f64> = checked.iter().filter_map(|g| g.lower_bound()).collect();
+/// assert!(bounds.windows(2).all(|w| w[0] >= w[1]));
+/// ```
+///
+/// # Errors
+/// [`JudgeError::Plan`] for `vc.trials == 0` or a budget that is not a finite non-negative
+/// number, [`JudgeError::Sim`] for an object, protocol or grasp grasp-sim refuses.
+pub fn verify(
+    mesh: &MeshSurface,
+    cfg: &PlanConfig,
+    result: &PlanResult,
+    vc: &VerifyConfig,
+) -> Result<Vec<VerifiedGrasp>, JudgeError> {
+    let t0 = Instant::now();
+    if vc.trials == 0 || !(vc.budget_s.is_finite() && vc.budget_s >= 0.0) {
+        return Err(crate::PlanError::Invalid {
+            field: "verify",
+            expected: "at least 1 trial and a finite budget >= 0 (s)",
+            got: format!("{} trials, {} s", vc.trials, vc.budget_s),
+        }
+        .into());
+    }
+    let protocol = Protocol {
+        trials: vc.trials,
+        object_mass: vc.mass_kg,
+        ..vc.protocol
+    };
+    protocol.validate()?;
+    let budget = Duration::from_secs_f64(vc.budget_s);
+    // The trials see the object as the planner placed it: on its resting face under `Rest`.
+    let placed = mesh.transformed(&result.X_TO);
+    let mut model: Option<ObjectModel> = None;
+    let mut out = Vec::with_capacity(result.grasps.len());
+    for (rank, g) in result.grasps.iter().enumerate() {
+        let simulated = if t0.elapsed() < budget {
+            let object = match &model {
+                Some(m) => m,
+                None => model.insert(ObjectModel::from_mesh_with_mass(
+                    &placed,
+                    vc.collider,
+                    &DecompositionParams::default(),
+                    vc.mass_source,
+                )?),
+            };
+            let grasp = SimGrasp::new(result.X_TO * g.X_OG, g.candidate.width)?;
+            Some(simulate(
+                &grasp,
+                object,
+                &cfg.gripper,
+                &protocol,
+                sub_seed(cfg.seed, 2000 + rank as u64),
+            )?)
+        } else {
+            None
+        };
+        out.push(VerifiedGrasp {
+            grasp: g.clone(),
+            planned_rank: rank,
+            simulated,
+        });
+    }
+    // Simulated first, by the interval's lower end; a grasp with no valid trial ranks below
+    // every simulated grasp with one; the rest keep the planner's order (the sort is stable).
+    out.sort_by(|a, b| {
+        let key = |v: &VerifiedGrasp| match (&v.simulated, v.lower_bound()) {
+            (Some(_), Some(lb)) => (0, -lb),
+            (Some(_), None) => (1, 0.0),
+            (None, _) => (2, 0.0),
+        };
+        let (ka, kb) = (key(a), key(b));
+        ka.0.cmp(&kb.0).then(ka.1.total_cmp(&kb.1))
+    });
+    Ok(out)
+}
+
+/// Plans `mesh` with `cfg` for `vc.pool` grasps (at least `cfg.top`), [`verify`]s them and
+/// keeps the best `cfg.top`: the result's grasps are those, in the verified order, and the
+/// list beside it gives each one's trials. The planning time in the result is the planner's;
+/// the trials come after it.
+///
+/// # Errors
+/// As [`plan`] and [`verify`].
+pub fn plan_verified(
+    mesh: &MeshSurface,
+    cfg: &PlanConfig,
+    progress: &dyn Progress,
+    vc: &VerifyConfig,
+) -> Result<(PlanResult, Vec<VerifiedGrasp>), JudgeError> {
+    let wide = PlanConfig {
+        top: vc.pool.max(cfg.top),
+        ..cfg.clone()
+    };
+    let mut result = plan(mesh, &wide, progress)?;
+    let mut verified = verify(mesh, cfg, &result, vc)?;
+    verified.truncate(cfg.top);
+    result.grasps = verified.iter().map(|v| v.grasp.clone()).collect();
+    Ok((result, verified))
+}
