@@ -146,18 +146,13 @@ pub fn judge(
         Placement::Rest => {
             // Candidates, scores and trials all on the object lying at rest (the trials start
             // from the resting pose instead of tipping into it), reported in O.
-            let (rest, X_TO) = crate::plan::resting(mesh)?;
-            let cfg_T = PlanConfig {
-                placement: Placement::AsModelled,
-                ..cfg.clone()
-            };
-            let mut j = judge_placed(&mesh.transformed(&X_TO), &cfg_T, jc)?;
-            let X_OT = X_TO.inverse();
+            let at = crate::plan::AtRest::new(mesh, cfg)?;
+            let mut j = judge_placed(&at.mesh_T, &at.cfg_T, jc)?;
             for c in &mut j.candidates {
-                c.grasp = c.grasp.transformed(&X_OT);
+                at.to_O(&mut c.grasp);
             }
-            j.rest = Some(rest);
-            j.X_TO = X_TO;
+            j.rest = Some(at.rest);
+            j.X_TO = at.X_TO;
             Ok(j)
         }
     }

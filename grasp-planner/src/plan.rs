@@ -128,29 +128,54 @@ pub fn plan_with(
                     got: "rest".into(),
                 });
             }
-            let (rest, X_TO) = resting(mesh)?;
-            let mesh_T = mesh.transformed(&X_TO);
-            let mut result = plan_placed(&mesh_T, cfg, progress, None, t_all)?;
-            let X_OT = X_TO.inverse();
+            let at = AtRest::new(mesh, cfg)?;
+            let mut result = plan_placed(&at.mesh_T, &at.cfg_T, progress, None, t_all)?;
             for g in &mut result.grasps {
-                *g = g.transformed(&X_OT);
+                at.to_O(g);
             }
-            result.rest = Some(rest);
-            result.X_TO = X_TO;
+            result.rest = Some(at.rest);
+            result.X_TO = at.X_TO;
             result.timing.planning = ms(t_all);
             Ok(result)
         }
     }
 }
 
-/// Where the object settles when put down as modelled, about the mesh's centre of mass, and
-/// the pose `X_TO` of O on the table that it gives (a rotation).
-pub(crate) fn resting(mesh: &MeshSurface) -> Result<(RestingPose, Isometry3<f64>), PlanError> {
-    let rest = mesh
-        .resting_pose(&mesh.mass_properties().p_OC, &-Vector3::z())
-        .map_err(PlanError::Rest)?;
-    let X_TO = Isometry3::from_parts(Translation3::identity(), rest.R_TO);
-    Ok((rest, X_TO))
+/// The object of a [`Placement::Rest`] run turned onto its resting face: the mesh and the
+/// configuration to plan with in the table frame T, and the way back to O. One home for the
+/// planner, [`crate::spread_candidates`] and `judge`.
+pub(crate) struct AtRest {
+    /// Where the object settles when put down as modelled, about the mesh's centre of mass.
+    pub rest: RestingPose,
+    /// Pose of O on the table (a rotation).
+    pub X_TO: Isometry3<f64>,
+    /// The mesh in T.
+    pub mesh_T: MeshSurface,
+    /// `cfg` planning as modelled, i.e. in T.
+    pub cfg_T: PlanConfig,
+}
+
+impl AtRest {
+    pub(crate) fn new(mesh: &MeshSurface, cfg: &PlanConfig) -> Result<Self, PlanError> {
+        let rest = mesh
+            .resting_pose(&mesh.mass_properties().p_OC, &-Vector3::z())
+            .map_err(PlanError::Rest)?;
+        let X_TO = Isometry3::from_parts(Translation3::identity(), rest.R_TO);
+        Ok(Self {
+            rest,
+            mesh_T: mesh.transformed(&X_TO),
+            cfg_T: PlanConfig {
+                placement: Placement::AsModelled,
+                ..cfg.clone()
+            },
+            X_TO,
+        })
+    }
+
+    /// Turns a grasp planned in T back into O.
+    pub(crate) fn to_O(&self, g: &mut PlannedGrasp) {
+        *g = g.transformed(&self.X_TO.inverse());
+    }
 }
 
 /// [`plan_with`] on a mesh already in the frame it is planned in (its z up, the table under it).

@@ -1,7 +1,7 @@
 //! Why a planning run stopped and, when it found nothing, what a user could change: plain
 //! data a front end turns into its own words (and its own option names).
 
-use mesh_sampling::MeshSurface;
+use mesh_sampling::{BoundingBox, MeshSurface};
 use nalgebra::Vector3;
 
 use crate::{PlanConfig, PlanResult, PlanStop};
@@ -81,7 +81,8 @@ impl PlanResult {
         let r = &c.rejected;
         // The extent on the table, in the frame the run planned in.
         let b = match self.rest {
-            Some(_) => mesh.transformed(&self.X_TO).report().bounding_box,
+            Some(_) => BoundingBox::of_points(mesh.vertices().iter().map(|p| self.X_TO * p))
+                .unwrap_or(mesh.report().bounding_box),
             None => mesh.report().bounding_box,
         };
         let extent = b.max - b.min;

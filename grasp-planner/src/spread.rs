@@ -40,15 +40,10 @@ pub fn spread_candidates(
         });
     }
     if cfg.placement == crate::Placement::Rest {
-        let (_, X_TO) = crate::plan::resting(mesh)?;
-        let cfg_T = PlanConfig {
-            placement: crate::Placement::AsModelled,
-            ..cfg.clone()
-        };
-        let X_OT = X_TO.inverse();
-        let mut grasps = spread_candidates(&mesh.transformed(&X_TO), &cfg_T, n)?;
+        let at = crate::plan::AtRest::new(mesh, cfg)?;
+        let mut grasps = spread_candidates(&at.mesh_T, &at.cfg_T, n)?;
         for g in &mut grasps {
-            *g = g.transformed(&X_OT);
+            at.to_O(g);
         }
         return Ok(grasps);
     }

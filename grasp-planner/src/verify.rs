@@ -119,7 +119,14 @@ pub fn verify(
     protocol.validate()?;
     let budget = Duration::from_secs_f64(vc.budget_s);
     // The trials see the object as the planner placed it: on its resting face under `Rest`.
-    let placed = mesh.transformed(&result.X_TO);
+    let turned;
+    let placed = match result.rest {
+        Some(_) => {
+            turned = mesh.transformed(&result.X_TO);
+            &turned
+        }
+        None => mesh,
+    };
     let mut model: Option<ObjectModel> = None;
     let mut out = Vec::with_capacity(result.grasps.len());
     for (rank, g) in result.grasps.iter().enumerate() {
@@ -127,7 +134,7 @@ pub fn verify(
             let object = match &model {
                 Some(m) => m,
                 None => model.insert(ObjectModel::from_mesh_with_mass(
-                    &placed,
+                    placed,
                     vc.collider,
                     &DecompositionParams::default(),
                     vc.mass_source,

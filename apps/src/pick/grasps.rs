@@ -67,6 +67,15 @@ pub fn parse_grasps_json(text: &str) -> Result<Vec<PickGrasp>, String> {
         .collect()
 }
 
+/// The record at JSON `pointer` of a plan file; `None` when the text is not JSON (a reader of
+/// the grasps reports that) or has no such record.
+fn plan_record(text: &str, pointer: &str) -> Option<serde_json::Value> {
+    serde_json::from_str::<serde_json::Value>(text)
+        .ok()?
+        .pointer_mut(pointer)
+        .map(serde_json::Value::take)
+}
+
 /// The gripper a plan file was planned for (`params.gripper`): its fingers, opening range
 /// and how far its fingertips reach past the contacts. `None` for a bare list, or a file that
 /// does not say.
@@ -74,13 +83,10 @@ pub fn parse_grasps_json(text: &str) -> Result<Vec<PickGrasp>, String> {
 /// # Errors
 /// A message when the file's gripper is not a valid one.
 pub fn plan_gripper(text: &str) -> Result<Option<ParallelGripper>, String> {
-    let Ok(v) = serde_json::from_str::<serde_json::Value>(text) else {
+    let Some(g) = plan_record(text, "/params/gripper") else {
         return Ok(None);
     };
-    let Some(g) = v.pointer("/params/gripper") else {
-        return Ok(None);
-    };
-    let params: GripperParams = serde_json::from_value(g.clone())
+    let params: GripperParams = serde_json::from_value(g)
         .map_err(|e| format!("params.gripper: expected the planner's gripper record: {e}"))?;
     ParallelGripper::new(params)
         .map(Some)
@@ -94,13 +100,10 @@ pub fn plan_gripper(text: &str) -> Result<Option<ParallelGripper>, String> {
 /// # Errors
 /// A message when the record is not a unit quaternion.
 pub fn plan_rest(text: &str) -> Result<Option<UnitQuaternion<f64>>, String> {
-    let Ok(v) = serde_json::from_str::<serde_json::Value>(text) else {
+    let Some(q) = plan_record(text, "/rest/R_TO_xyzw") else {
         return Ok(None);
     };
-    let Some(q) = v.pointer("/rest/R_TO_xyzw") else {
-        return Ok(None);
-    };
-    let q: [f64; 4] = serde_json::from_value(q.clone())
+    let q: [f64; 4] = serde_json::from_value(q)
         .map_err(|e| format!("rest.R_TO_xyzw: expected 4 numbers [x, y, z, w]: {e}"))?;
     let raw = Quaternion::new(q[3], q[0], q[1], q[2]);
     if !(q.iter().all(|c| c.is_finite()) && (raw.norm() - 1.0).abs() < 1e-6) {
