@@ -8,7 +8,7 @@
 use std::path::{Path, PathBuf};
 
 use gripper_collision::{
-    Checks, ContactPair, ObjectGeometry, ParallelGripper, TablePlane, check_roll,
+    Checks, ContactPair, Method, ObjectGeometry, ParallelGripper, TablePlane, check_roll,
 };
 use mesh_sampling::{LoadOptions, MeshSurface, RepairOptions, shapes};
 use nalgebra::{Matrix4, Point3, Vector3};
@@ -104,9 +104,17 @@ fn check_plan(mesh_path: &Path, scale: f64, json: &Value) -> usize {
         let theta = std::f64::consts::TAU * roll as f64 / n as f64;
         assert!((f(&g["roll_angle"]) - theta).abs() < 1e-12);
         let grasp = ContactPair::new(c[0], c[1]).unwrap();
-        // The swept check for swept plans; the course's segments (no table) otherwise.
+        // The plan's own check: swept, the approach alone (the physical profile's), or the
+        // course's segments (no table).
         let report = if params["collision"] == "swept" {
             check_roll(&grasp, &gripper, &checks, theta)
+        } else if params["collision"] == "approach" {
+            check_roll(
+                &grasp,
+                &gripper,
+                &checks.with_method(Method::Approach),
+                theta,
+            )
         } else {
             let seg = Checks::segments(&object).with_orientations(n).unwrap();
             check_roll(&grasp, &gripper, &seg, theta)
@@ -842,6 +850,8 @@ fn the_physical_profile_centres_the_pads_and_ranks_by_pfc() {
         (&"physical".into(), &"pfc".into())
     );
     assert_eq!(p["sampler"], "antipodal");
+    // The open gripper's approach is its collision check (the jaws stop at the first touch).
+    assert_eq!(p["collision"], "approach");
     // The pads' centre on the contacts; widths 2 mm above the 1 cm closed gap up to 6 mm per
     // side inside the 5.17 cm open fingers.
     assert_eq!(f(&p["gripper"]["contact_depth"]), 0.015);

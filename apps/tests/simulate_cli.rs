@@ -228,6 +228,7 @@ fn evaluate_judges_every_metric_against_simulated_success() {
     assert_eq!(code, 0, "{stderr}");
     let v: Value = serde_json::from_str(&stdout).unwrap();
     assert_eq!(v["collider"], "decomposition");
+    assert_eq!(v["pool"], "executable");
     let candidates = v["candidates"].as_array().unwrap();
     assert!(!candidates.is_empty() && candidates.len() <= 6);
     let verdicts = v["verdicts"].as_object().unwrap();
@@ -269,6 +270,82 @@ fn evaluate_judges_every_metric_against_simulated_success() {
     ]);
     assert_eq!(code, 2, "{stderr}");
     assert!(stderr.contains("candidates must be at least 1"), "{stderr}");
+}
+
+/// Without an executable candidate, `evaluate` judges the refused ones, so that the exit 3
+/// says whether the collision check was right: here a 2.4 cm post in a well of 8 mm walls
+/// 15 cm tall, 1 cm from it. The narrow fingers span only the post and fit beside it nowhere;
+/// in physics the gripper meets the walls on the way down.
+#[test]
+fn evaluate_judges_what_the_collision_check_refused_when_nothing_is_executable() {
+    let dir = scratch("evaluate_well");
+    let part =
+        |size: Vector3<f64>, centre: Vector3<f64>| shapes::cuboid(size).unwrap().translated(centre);
+    let mut raw = part(
+        Vector3::new(0.024, 0.024, 0.06),
+        Vector3::new(0.0, 0.0, 0.03),
+    );
+    let (inner, wall, h) = (0.022, 0.008, 0.15);
+    for s in [-1.0, 1.0] {
+        raw.append(part(
+            Vector3::new(2.0 * (inner + wall), wall, h),
+            Vector3::new(0.0, s * (inner + wall / 2.0), h / 2.0),
+        ));
+        raw.append(part(
+            Vector3::new(wall, 2.0 * inner, h),
+            Vector3::new(s * (inner + wall / 2.0), 0.0, h / 2.0),
+        ));
+    }
+    let mesh = write_raw(&dir, "post_in_a_well.obj", &raw);
+    let args = |pool: Option<&'static str>| {
+        let mut a = vec![
+            "evaluate".to_string(),
+            "--mesh".into(),
+            mesh.to_str().unwrap().into(),
+            "--profile".into(),
+            "physical".into(),
+            "--candidates".into(),
+            "3".into(),
+            "--trials".into(),
+            "2".into(),
+            "--pfc-samples".into(),
+            "10".into(),
+            "--json".into(),
+            "-".into(),
+        ];
+        if let Some(p) = pool {
+            a.extend(["--pool".to_string(), p.into()]);
+        }
+        a
+    };
+    fn strs(a: &[String]) -> Vec<&str> {
+        a.iter().map(String::as_str).collect()
+    }
+    let (code, stdout, stderr) = run(&strs(&args(None)));
+    assert_eq!(code, 3, "{stderr}");
+    assert!(
+        stderr.contains("no executable candidate")
+            && stderr.contains("of 3 candidates the collision check refused")
+            && stderr.contains("0 hold in >= 80 % of trials (0 of 6 trials held)"),
+        "{stderr}"
+    );
+    let v: Value = serde_json::from_str(&stdout).unwrap();
+    assert_eq!(v["pool"], "refused");
+    let candidates = v["candidates"].as_array().unwrap();
+    assert_eq!(candidates.len(), 3);
+    for c in candidates {
+        assert_eq!(c["simulated"]["successes"], 0);
+        // On the post, approached from above.
+        assert!(f64::abs(c["width"].as_f64().unwrap() - 0.024) < 2e-3);
+        assert!(c["X_OG"][2][2].as_f64().unwrap() < -0.9, "{}", c["X_OG"]);
+    }
+    // Asked for, the refused pool is judged and the run succeeds; the default pool is named.
+    let (code, stdout, stderr) = run(&strs(&args(Some("refused"))));
+    assert_eq!(code, 0, "{stderr}");
+    let asked: Value = serde_json::from_str(&stdout).unwrap();
+    assert_eq!(asked["pool"], "refused");
+    assert_eq!(asked["candidates"], v["candidates"]);
+    assert!(stderr.contains("3 refused candidates"), "{stderr}");
 }
 
 #[test]

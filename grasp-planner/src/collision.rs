@@ -8,7 +8,7 @@ use mesh_sampling::CandidateGrasp;
 use crate::{CollisionCheck, PlanConfig, PlanError, Roll};
 
 /// The collision checks of the config, with the table at `table_z` (z in O, m) for the swept
-/// check, raised by [`PlanConfig::table_clearance`].
+/// and approach checks, raised by [`PlanConfig::table_clearance`].
 ///
 /// # Errors
 /// [`PlanError::Table`] or [`PlanError::Orientations`] when gripper-collision refuses them.
@@ -20,6 +20,9 @@ pub fn checks<'a>(
     let base = match cfg.collision {
         CollisionCheck::Segments => Checks::segments(object),
         CollisionCheck::Swept => Checks::swept(object)
+            .with_table(TablePlane::Height(table_z + cfg.table_clearance))
+            .map_err(PlanError::Table)?,
+        CollisionCheck::Approach => Checks::approach(object)
             .with_table(TablePlane::Height(table_z + cfg.table_clearance))
             .map_err(PlanError::Table)?,
     };

@@ -52,14 +52,20 @@ pub enum CollisionCheck {
     /// The swept check (gripper-collision's `Method::Swept`): closed pose, approach sweep,
     /// closing sweep and the table.
     Swept,
+    /// The open gripper's approach sweep and the table (gripper-collision's
+    /// `Method::Approach`), the physical profile's: where the closing fingers stop is
+    /// [`crate::close_jaws`]'s to say (at the first touch), so the closed pose at the sampled
+    /// contacts' width, which a curved face overlaps beside the contact, does not refuse it.
+    Approach,
 }
 
 impl CollisionCheck {
-    /// A stable kebab-case name (for reports): `segments` or `swept`.
+    /// A stable kebab-case name (for reports): `segments`, `swept` or `approach`.
     pub fn name(self) -> &'static str {
         match self {
             CollisionCheck::Segments => "segments",
             CollisionCheck::Swept => "swept",
+            CollisionCheck::Approach => "approach",
         }
     }
 }
@@ -316,13 +322,16 @@ impl PlanConfig {
     /// contacts ([`PAD_CENTRE_DEPTH`]), widths from [`CLOSING_MARGIN`] above the closed gap to
     /// [`OPENING_CLEARANCE`] per side below the fully open gap, the table height from the
     /// fingers ([`min_height_for`] with [`TABLE_CLEARANCE`]), the object where it comes to rest
-    /// ([`Placement::Rest`]), and [`Ranking::Pfc`] with its defaults. Everything else is [`PlanConfig::course`]'s (its `metric` is kept for
+    /// ([`Placement::Rest`]), the open gripper's approach as the collision check
+    /// ([`CollisionCheck::Approach`]; the jaws stop where [`crate::close_jaws`] says), and
+    /// [`Ranking::Pfc`] with its defaults. Everything else is [`PlanConfig::course`]'s (its `metric` is kept for
     /// reports but does not rank).
     ///
     /// ```
-    /// use grasp_planner::{PlanConfig, Ranking, Sampler};
+    /// use grasp_planner::{CollisionCheck, PlanConfig, Ranking, Sampler};
     /// let cfg = PlanConfig::physical();
     /// assert_eq!(cfg.sampler, Sampler::Antipodal);
+    /// assert_eq!(cfg.collision, CollisionCheck::Approach);
     /// assert!(matches!(cfg.ranking, Ranking::Pfc(_)));
     /// // Baxter's narrow fingers: closed at 1 cm, open at 5.17 cm.
     /// assert!((cfg.min_width - 0.012).abs() < 1e-12);
@@ -367,6 +376,7 @@ impl PlanConfig {
         Ok(Self {
             ranking: Ranking::Pfc(PfcRanking::default()),
             placement: Placement::Rest,
+            collision: CollisionCheck::Approach,
             sampler: Sampler::Antipodal,
             antipodal_margin_rad: ANTIPODAL_MARGIN,
             min_width,

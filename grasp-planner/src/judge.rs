@@ -13,7 +13,7 @@ use mesh_sampling::MeshSurface;
 use crate::Placement;
 use crate::pfc::{HoldModel, PoseNoise, pfc};
 use crate::{
-    PlanConfig, PlanError, PlannedGrasp, all_metrics, scorers, spread_candidates, sub_seed,
+    CandidatePool, PlanConfig, PlanError, PlannedGrasp, all_metrics, scorers, spread_pool, sub_seed,
 };
 
 /// The name [`judge`] reports the probability of force closure under ([`crate::pfc`]) by,
@@ -23,8 +23,11 @@ pub const PFC_NAME: &str = "pfc";
 /// How [`judge`] draws, scores and simulates.
 #[derive(Debug, Clone, PartialEq)]
 pub struct JudgeConfig {
-    /// Candidates drawn across the ranking ([`spread_candidates`]). Default 200.
+    /// Candidates drawn across the ranking ([`spread_pool`]). Default 200.
     pub candidates: usize,
+    /// Which candidates: the executable ones (default; the metrics are judged on what a
+    /// planner could return) or those the collision check refuses (whether it was right to).
+    pub pool: CandidatePool,
     /// Object mass (kg), for the gravity metric, the hold model and the trials. Default 0.25.
     pub mass_kg: f64,
     /// The object's collider in the trials. Default [`ColliderChoice::Auto`].
@@ -51,6 +54,7 @@ impl Default for JudgeConfig {
     fn default() -> Self {
         Self {
             candidates: 200,
+            pool: CandidatePool::Executable,
             mass_kg: 0.25,
             collider: ColliderChoice::Auto,
             mass_source: MassSource::Auto,
@@ -128,7 +132,7 @@ pub struct Judgement {
     pub X_TO: nalgebra::Isometry3<f64>,
 }
 
-/// Draws `jc.candidates` executable candidates across `cfg.metric`'s ranking, scores each
+/// Draws `jc.candidates` candidates of `jc.pool` across `cfg.metric`'s ranking, scores each
 /// under every grasp-metrics metric (seeded as the planner seeds them) and by
 /// [`crate::pfc`] at its pose, simulates each (`jc.protocol.trials` trials, seeded per
 /// candidate from `cfg.seed`), and judges every metric against the success rates.
@@ -211,7 +215,7 @@ fn judge_placed(
         if g.is_finite() { g } else { f64::MIN }
     };
     let mut candidates = Vec::new();
-    for (i, grasp) in spread_candidates(mesh, cfg, jc.candidates)?
+    for (i, grasp) in spread_pool(mesh, cfg, jc.candidates, jc.pool)?
         .into_iter()
         .enumerate()
     {

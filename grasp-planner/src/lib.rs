@@ -104,7 +104,7 @@ pub use score::{
     COURSE_GRAVITY, Scorer, contact_model, normalization_rule, normalize, with_seed, wrench_space,
 };
 pub use seed::sub_seed;
-pub use spread::spread_candidates;
+pub use spread::{CandidatePool, spread_candidates, spread_pool};
 #[cfg(feature = "sim")]
 pub use verify::{VerifiedGrasp, VerifyConfig, plan_verified, verify};
 

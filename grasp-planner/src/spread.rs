@@ -4,8 +4,9 @@
 use grasp_metrics::GraspMetric;
 use std::collections::HashSet;
 
-use gripper_collision::ObjectGeometry;
+use gripper_collision::{ContactPair, ObjectGeometry, roll_angles};
 use mesh_sampling::{CandidateGrasp, StopReason};
+use nalgebra::Vector3;
 use rayon::prelude::*;
 
 use crate::collision::{check, checks, collision_free_rolls};
@@ -31,6 +32,80 @@ pub fn spread_candidates(
     cfg: &PlanConfig,
     n: usize,
 ) -> Result<Vec<PlannedGrasp>, PlanError> {
+    spread(mesh, cfg, n, CandidatePool::Executable)
+}
+
+/// Which candidates [`spread_pool`] draws from.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+pub enum CandidatePool {
+    /// Candidates with a collision-free roll under the run's check ([`spread_candidates`]).
+    Executable,
+    /// Candidates the collision check refuses at every roll: what a planner that trusted its
+    /// check would never try. Each is posed at its top-down roll (the roll whose approach
+    /// points most nearly down, the first of equals), with no collision-free roll, so that
+    /// physics can say whether the check was right to refuse them.
+    Refused,
+}
+
+impl CandidatePool {
+    /// The pool's name in reports: `executable` or `refused`.
+    pub fn name(self) -> &'static str {
+        match self {
+            Self::Executable => "executable",
+            Self::Refused => "refused",
+        }
+    }
+}
+
+/// [`spread_candidates`] over either pool: `CandidatePool::Refused` draws the candidates the
+/// collision check refuses at every roll the same way (rounds until `n` exist, evenly spaced
+/// ranks, best first), each at its top-down roll with an empty `rolls`.
+///
+/// ```
+/// use grasp_planner::{CandidatePool, PlanConfig, spread_pool};
+/// use mesh_sampling::{MeshSurface, RepairOptions, shapes};
+/// use nalgebra::Vector3;
+///
+/// // A 3 cm cube on the table between two tall 8 mm walls, 5 mm from its faces at +-y: the
+/// // narrow fingers span only the cube, and no finger fits in a 5 mm gap.
+/// let mut raw = shapes::cuboid(Vector3::repeat(0.03))?.translated(Vector3::new(0.0, 0.0, 0.015));
+/// for s in [-1.0, 1.0] {
+///     let wall = shapes::cuboid(Vector3::new(0.06, 0.008, 0.1))?;
+///     raw.append(wall.translated(Vector3::new(0.0, s * 0.024, 0.05)));
+/// }
+/// let mesh = MeshSurface::from_raw(raw, &RepairOptions::default())?;
+/// let cfg = PlanConfig { pairs: 100, ..PlanConfig::physical() };
+/// let across = |g: &grasp_planner::PlannedGrasp| {
+///     (g.candidate.contacts[1].p_OS - g.candidate.contacts[0].p_OS).normalize()
+/// };
+/// // Only grasps across x reach the cube; those across y (and low ones whose fingertips
+/// // would meet the table) are refused at every roll.
+/// let executable = spread_pool(&mesh, &cfg, 5, CandidatePool::Executable)?;
+/// assert!(!executable.is_empty());
+/// assert!(executable.iter().all(|g| !g.rolls.is_empty() && across(g).x.abs() > 0.9));
+/// let refused = spread_pool(&mesh, &cfg, 5, CandidatePool::Refused)?;
+/// assert!(refused.iter().all(|g| g.rolls.is_empty()));
+/// assert!(refused.iter().any(|g| across(g).y.abs() > 0.9));
+/// # Ok::<(), Box<dyn std::error::Error>>(())
+/// ```
+///
+/// # Errors
+/// As [`spread_candidates`].
+pub fn spread_pool(
+    mesh: &mesh_sampling::MeshSurface,
+    cfg: &PlanConfig,
+    n: usize,
+    pool: CandidatePool,
+) -> Result<Vec<PlannedGrasp>, PlanError> {
+    spread(mesh, cfg, n, pool)
+}
+
+fn spread(
+    mesh: &mesh_sampling::MeshSurface,
+    cfg: &PlanConfig,
+    n: usize,
+    pool: CandidatePool,
+) -> Result<Vec<PlannedGrasp>, PlanError> {
     crate::plan::validate(cfg)?;
     if n == 0 {
         return Err(PlanError::Invalid {
@@ -41,7 +116,7 @@ pub fn spread_candidates(
     }
     if cfg.placement == crate::Placement::Rest {
         let at = crate::plan::AtRest::new(mesh, cfg)?;
-        let mut grasps = spread_candidates(&at.mesh_T, &at.cfg_T, n)?;
+        let mut grasps = spread(&at.mesh_T, &at.cfg_T, n, pool)?;
         for g in &mut grasps {
             at.to_O(g);
         }
@@ -57,8 +132,8 @@ pub fn spread_candidates(
     let checks = checks(&object, cfg, mesh.lowest_z())?;
     let mut seen = HashSet::new();
     let mut best: Option<f64> = None;
-    // (score, draw order, grasp) of every executable candidate.
-    let mut executable: Vec<(f64, usize, PlannedGrasp)> = Vec::new();
+    // (score, draw order, grasp) of every candidate in the pool.
+    let mut pooled: Vec<(f64, usize, PlannedGrasp)> = Vec::new();
     let mut drawn_so_far = 0usize;
     for round in 0..cfg.max_rounds {
         let drawn = draw_round(mesh, cfg, &samples, round)?;
@@ -73,9 +148,10 @@ pub fn spread_candidates(
                 let Ok(score) = scorer.score(&candidate, mesh) else {
                     return (None, None);
                 };
+                let roll = check(&candidate, &cfg.gripper, &checks, cfg.orientations);
                 let grasp =
-                    check(&candidate, &cfg.gripper, &checks, cfg.orientations).map(|roll| {
-                        PlannedGrasp {
+                    match (pool, roll) {
+                        (CandidatePool::Executable, Some(roll)) => Some(PlannedGrasp {
                             rolls: collision_free_rolls(&candidate, &cfg.gripper, &checks),
                             candidate,
                             score,
@@ -84,8 +160,20 @@ pub fn spread_candidates(
                             theta: roll.theta,
                             X_OG: roll.X_OG,
                             round,
-                        }
-                    });
+                        }),
+                        (CandidatePool::Refused, None) => top_down(&candidate, cfg.orientations)
+                            .map(|(index, theta, X_OG)| PlannedGrasp {
+                                rolls: Vec::new(),
+                                candidate,
+                                score,
+                                normalized_score: 0.0,
+                                roll_index: index,
+                                theta,
+                                X_OG,
+                                round,
+                            }),
+                        _ => None,
+                    };
                 (Some(score), grasp)
             })
             .collect();
@@ -96,15 +184,15 @@ pub fn spread_candidates(
                 best = Some(s);
             }
             if let Some(g) = grasp {
-                executable.push((g.score, drawn_so_far, g));
+                pooled.push((g.score, drawn_so_far, g));
             }
             drawn_so_far += 1;
         }
-        if executable.len() >= n || drawn.stop == StopReason::BudgetExhausted {
+        if pooled.len() >= n || drawn.stop == StopReason::BudgetExhausted {
             break;
         }
     }
-    executable.sort_by(|a, b| {
+    pooled.sort_by(|a, b| {
         let by = if higher {
             b.0.total_cmp(&a.0)
         } else {
@@ -112,7 +200,7 @@ pub fn spread_candidates(
         };
         by.then(a.1.cmp(&b.1))
     });
-    let len = executable.len();
+    let len = pooled.len();
     let take: Vec<usize> = if len <= n {
         (0..len).collect()
     } else {
@@ -120,7 +208,7 @@ pub fn spread_candidates(
     };
     let best = best.unwrap_or(0.0);
     let mut grasps: Vec<Option<PlannedGrasp>> =
-        executable.into_iter().map(|(_, _, g)| Some(g)).collect();
+        pooled.into_iter().map(|(_, _, g)| Some(g)).collect();
     Ok(take
         .into_iter()
         .filter_map(|i| grasps[i].take())
@@ -129,4 +217,22 @@ pub fn spread_candidates(
             g
         })
         .collect())
+}
+
+/// The roll of `candidate` (of `n`) whose approach points most nearly down (+z of the placed
+/// frame is up), the first of equals: the approach a robot would try first. `None` for
+/// coincident contacts.
+fn top_down(
+    candidate: &CandidateGrasp,
+    n: usize,
+) -> Option<(usize, f64, nalgebra::Isometry3<f64>)> {
+    let pair = ContactPair::new(candidate.contacts[0].p_OS, candidate.contacts[1].p_OS).ok()?;
+    let up = Vector3::z_axis();
+    roll_angles(n)
+        .enumerate()
+        .map(|(i, theta)| (i, theta, pair.frame_O(theta, &up)))
+        .min_by(|a, b| {
+            let down = |X: &nalgebra::Isometry3<f64>| (X.rotation * Vector3::z()).z;
+            down(&a.2).total_cmp(&down(&b.2))
+        })
 }

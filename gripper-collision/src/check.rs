@@ -27,6 +27,12 @@ pub enum Method {
     Segments,
     /// Closed-pose boxes, approach sweep and closing sweep (exact f64 times of impact).
     Swept,
+    /// The approach sweep alone: the fully open gripper swept from the pre-grasp pose to the
+    /// grasp pose (and standing there), with the table. Where the closing fingers stop is left
+    /// to a model of the jaws: fingers that close until they first touch never overlap the
+    /// object, so the closed pose at the contacts' width, which a curved or slanted face
+    /// overlaps beside the contact, is no test of them.
+    Approach,
 }
 
 /// The table: the plane `up . p = height` in O; anything of the gripper below it collides.
@@ -92,6 +98,24 @@ impl<'a> Checks<'a> {
             method: Method::Swept,
             table: TablePlane::LowestPoint,
             ..Self::segments(object)
+        }
+    }
+
+    /// The approach check ([`Method::Approach`]): the swept check's approach sweep only, with
+    /// its defaults (0.2 m, n = 100 rolls, up = +z of O, the table at the lowest point).
+    ///
+    /// ```
+    /// use gripper_collision::{Checks, Method, ObjectGeometry};
+    /// use nalgebra::Point3;
+    /// let v = [Point3::new(0.0, 0.0, 0.0), Point3::new(1.0, 0.0, 0.0), Point3::new(0.0, 1.0, 0.0)];
+    /// let object = ObjectGeometry::from_triangles(&v, &[[0, 1, 2]])?;
+    /// assert_eq!(Checks::approach(&object).method(), Method::Approach);
+    /// # Ok::<(), gripper_collision::GripperCollisionError>(())
+    /// ```
+    pub fn approach(object: &'a ObjectGeometry) -> Self {
+        Self {
+            method: Method::Approach,
+            ..Self::swept(object)
         }
     }
 
@@ -283,7 +307,8 @@ impl<'a> Prepared<'a> {
         ];
         match self.checks.method {
             Method::Segments => self.segments(X_OG, axes[2], sink),
-            Method::Swept => self.swept(X_OG, &axes, sink),
+            Method::Swept => self.swept(X_OG, &axes, true, sink),
+            Method::Approach => self.swept(X_OG, &axes, false, sink),
         }
     }
 
@@ -334,15 +359,17 @@ impl<'a> Prepared<'a> {
         false
     }
 
+    /// The swept stages; without `closing`, the approach alone ([`Method::Approach`]).
     fn swept(
         &self,
         X_OG: &Isometry3<f64>,
         axes: &[Vector; 3],
+        closing: bool,
         sink: &mut impl FnMut(Collision) -> bool,
     ) -> bool {
         let d = self.checks.pre_grasp_distance;
         // Closed pose: a static overlap test per part.
-        for (slot, b) in self.closed.iter().enumerate() {
+        for (slot, b) in self.closed.iter().enumerate().filter(|_| closing) {
             let centre = point_to_glam(&(X_OG * b.centre_G));
             if self.table_hit(Stage::ClosedPose, b, centre, Vector::ZERO, axes, sink) {
                 return true;
@@ -361,6 +388,9 @@ impl<'a> Prepared<'a> {
             {
                 return true;
             }
+        }
+        if !closing {
+            return false;
         }
         // Closing: the relieved fingers move from the open gap to the contacts.
         for ((slot, b), side) in (6..).zip(&self.closed[..2]).zip([1.0, -1.0]) {

@@ -15,6 +15,9 @@
 //!   exact in f64: a separating-axis sweep of each box against each triangle of parry3d-f64's
 //!   BVH, equal to parry3d-f64's f64 shape cast (a property test checks it) and faster. Every
 //!   collision carries its time along the motion and its place in O.
+//! - [`Method::Approach`]: the swept check's approach sweep alone, for planners whose model of
+//!   the jaws decides where the closing fingers stop (they stop at the first touch, so the
+//!   closed pose at the contacts' width is no test of them).
 //! - A table: the plane `up . p = height` in O (default: the object's lowest point); any
 //!   gripper part below it collides.
 //!

@@ -6,7 +6,7 @@ mod common;
 use common::{MeshBuf, cuboid};
 use gripper_collision::{
     Checks, ContactPair, GraspReport, GripperParams, Method, ObjectGeometry, ParallelGripper,
-    check_rolls, count_colliding_rolls, pose_collides,
+    Stage, check_rolls, count_colliding_rolls, pose_collides,
 };
 use nalgebra::{Isometry3, Point3, Translation3, UnitQuaternion, Vector3};
 use proptest::prelude::*;
@@ -69,7 +69,7 @@ proptest! {
         let object = s.mesh.object();
         let moved = object.transformed(&X).unwrap();
         let grasp = s.grasp.transformed(&X);
-        for method in [Method::Swept, Method::Segments] {
+        for method in [Method::Swept, Method::Approach, Method::Segments] {
             let a = Checks::swept(&object).with_method(method).with_orientations(ROLLS).unwrap();
             let b = Checks::swept(&moved)
                 .with_method(method)
@@ -109,6 +109,28 @@ proptest! {
             if pose_collides(&r.X_OG, gripper.open_width(), &gripper, &checks) {
                 prop_assert!(!r.is_feasible(), "theta {}", r.theta);
             }
+        }
+    }
+
+    #[test]
+    fn the_approach_check_is_the_open_pose_and_never_refuses_what_the_swept_check_accepts(s in scene()) {
+        // Its stages are a subset of the swept check's, and equal to checking the pose with the
+        // jaws fully open (whose closed pose and closing are inside the open fingers' sweep).
+        let gripper = ParallelGripper::baxter();
+        let object = s.mesh.object();
+        let swept = Checks::swept(&object).with_orientations(ROLLS).unwrap();
+        let approach = Checks::approach(&object).with_orientations(ROLLS).unwrap();
+        let full = check_rolls(&s.grasp, &gripper, &swept);
+        let open = check_rolls(&s.grasp, &gripper, &approach);
+        prop_assume!(full.width_in_range);
+        for (f, a) in full.rolls.iter().zip(&open.rolls) {
+            prop_assert!(!f.is_feasible() || a.is_feasible(), "theta {}", f.theta);
+            prop_assert!(a.collisions.iter().all(|c| c.stage == Stage::Approach));
+            prop_assert_eq!(
+                pose_collides(&a.X_OG, gripper.open_width(), &gripper, &swept),
+                !a.is_feasible(),
+                "theta {}", a.theta
+            );
         }
     }
 

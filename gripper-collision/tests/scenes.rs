@@ -299,3 +299,76 @@ fn widths_outside_the_opening_range_are_not_placed() {
         0
     );
 }
+
+/// The box with a 3 mm ridge on finger 1's face 1 cm below the contact: the closed pose at
+/// the contacts' width overlaps the ridge, but fingers closing until they first touch stop
+/// on it, and the open fingers (5.17 cm apart) pass it on the way down.
+#[test]
+fn a_ridge_below_the_contact_refuses_the_closed_pose_but_not_the_approach() {
+    let (mut mesh, grasp) = box_scene();
+    mesh.add(&cuboid(
+        Point3::new(-0.03, -0.018, 0.010),
+        Point3::new(0.03, -0.015, 0.015),
+    ));
+    let object = mesh.object();
+    // The pads' centre 1.5 cm behind the fingertips, so the fingers reach past the ridge.
+    let gripper = ParallelGripper::new(gripper_collision::GripperParams {
+        contact_depth: 0.015,
+        ..*ParallelGripper::baxter().params()
+    })
+    .unwrap();
+    let roll = |m: Method| {
+        Checks::swept(&object)
+            .with_method(m)
+            .with_orientations(1)
+            .unwrap()
+    };
+    let swept = check_roll(&grasp, &gripper, &roll(Method::Swept), 0.0);
+    assert!(
+        swept
+            .collisions
+            .iter()
+            .any(|c| (c.stage, c.part) == (Stage::ClosedPose, Part::Finger1)),
+        "{:?}",
+        swept.collisions
+    );
+    assert!(
+        swept.collisions.iter().all(|c| c.stage != Stage::Approach),
+        "{:?}",
+        swept.collisions
+    );
+    let approach = check_roll(&grasp, &gripper, &roll(Method::Approach), 0.0);
+    assert!(approach.is_feasible(), "{:?}", approach.collisions);
+    assert_eq!(
+        first_feasible(&grasp, &gripper, &Checks::approach(&object)).map(|r| r.0),
+        Some(0.0)
+    );
+    // A ridge wider than the open gap's clearance (1.2 cm proud) stops the approach too.
+    let (mut blocked, _) = box_scene();
+    blocked.add(&cuboid(
+        Point3::new(-0.03, -0.027, 0.010),
+        Point3::new(0.03, -0.015, 0.015),
+    ));
+    let object = blocked.object();
+    let approach = check_roll(
+        &grasp,
+        &gripper,
+        &Checks::approach(&object).with_orientations(1).unwrap(),
+        0.0,
+    );
+    assert!(
+        approach
+            .collisions
+            .iter()
+            .any(|c| (c.stage, c.part, c.obstacle)
+                == (Stage::Approach, Part::Finger1, Obstacle::Object)),
+        "{:?}",
+        approach.collisions
+    );
+    assert!(
+        approach
+            .collisions
+            .iter()
+            .all(|c| c.stage == Stage::Approach)
+    );
+}

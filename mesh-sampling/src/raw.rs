@@ -60,6 +60,23 @@ impl RawMesh {
         self
     }
 
+    /// Every position moved by `offset` (m, in the mesh's frame): how a part is placed
+    /// before [`RawMesh::append`] joins it to another.
+    ///
+    /// ```
+    /// use mesh_sampling::shapes;
+    /// use nalgebra::Vector3;
+    /// let cube = shapes::cuboid(Vector3::repeat(0.02))?.translated(Vector3::new(0.0, 0.0, 0.01));
+    /// assert!(cube.positions.iter().all(|p| p.z >= 0.0 && p.z <= 0.02));
+    /// # Ok::<(), mesh_sampling::ShapeError>(())
+    /// ```
+    pub fn translated(mut self, offset: nalgebra::Vector3<f64>) -> Self {
+        for p in &mut self.positions {
+            p.coords += offset;
+        }
+        self
+    }
+
     /// The same mesh with every triangle's winding reversed (outward becomes inward).
     pub fn flipped(mut self) -> Self {
         for t in &mut self.triangles {

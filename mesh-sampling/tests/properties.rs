@@ -197,6 +197,20 @@ proptest! {
     }
 
     #[test]
+    fn a_translation_moves_the_centre_of_mass_and_keeps_area_and_volume(
+        x in -1.0f64..1.0, y in -1.0f64..1.0, z in -1.0f64..1.0,
+    ) {
+        let base = shapes::torus(0.05, 0.02, 16, 8).unwrap();
+        let offset = nalgebra::Vector3::new(x, y, z);
+        let a = build(base.clone());
+        let b = build(base.translated(offset));
+        let (ma, mb) = (a.mass_properties(), b.mass_properties());
+        prop_assert!((mb.p_OC - ma.p_OC - offset).norm() < 1e-9);
+        prop_assert!((mb.area / ma.area - 1.0).abs() < 1e-9);
+        prop_assert!((mb.volume.unwrap() / ma.volume.unwrap() - 1.0).abs() < 1e-9);
+    }
+
+    #[test]
     fn scale_multiplies_area_and_volume(scale in 0.001f64..100.0) {
         let base = shapes::torus(0.05, 0.02, 16, 8).unwrap();
         let a = build(base.clone());

@@ -111,6 +111,8 @@ pub enum CollisionArg {
     Segments,
     /// The swept check: closed pose, approach sweep, closing sweep and the table.
     Swept,
+    /// The open gripper's approach sweep and the table; the jaws stop where they first touch.
+    Approach,
 }
 
 impl CollisionArg {
@@ -119,6 +121,7 @@ impl CollisionArg {
         match self {
             CollisionArg::Segments => CollisionCheck::Segments,
             CollisionArg::Swept => CollisionCheck::Swept,
+            CollisionArg::Approach => CollisionCheck::Approach,
         }
     }
 }

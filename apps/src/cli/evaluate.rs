@@ -10,7 +10,7 @@ use std::fmt::Write as _;
 use std::path::PathBuf;
 use std::time::Instant;
 
-use grasp_planner::{JudgeConfig, JudgeError, Judgement, judge};
+use grasp_planner::{CandidatePool, JudgeConfig, JudgeError, Judgement, judge};
 use grasp_sim::Protocol;
 use serde::Serialize;
 
@@ -34,6 +34,11 @@ pub struct Args {
     /// Candidates drawn across the ranking, each scored and simulated.
     #[arg(long, default_value_t = 200)]
     pub candidates: usize,
+    /// Which candidates: `executable` (a collision-free roll) or `refused` (the collision check
+    /// refuses every roll; each tried at its top-down roll). Without an executable candidate,
+    /// the refused ones are judged instead and the run exits 3.
+    #[arg(long, value_enum, default_value = "executable")]
+    pub pool: PoolArg,
     /// Physics trials per candidate.
     #[arg(long, default_value_t = 20)]
     pub trials: usize,
@@ -51,6 +56,24 @@ pub struct Args {
     pub svg: Option<PathBuf>,
     #[command(flatten)]
     pub output: OutputArgs,
+}
+
+/// `--pool`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
+pub enum PoolArg {
+    /// Candidates with a collision-free roll.
+    Executable,
+    /// Candidates the collision check refuses at every roll.
+    Refused,
+}
+
+impl PoolArg {
+    fn pool(self) -> CandidatePool {
+        match self {
+            Self::Executable => CandidatePool::Executable,
+            Self::Refused => CandidatePool::Refused,
+        }
+    }
 }
 
 /// One candidate's simulated outcome.
@@ -116,6 +139,9 @@ pub struct EvaluateJson {
     pub mass_from: &'static str,
     /// `as-modelled`, or `rest`: candidates and trials on the object where it comes to rest.
     pub placement: &'static str,
+    /// `executable`, or `refused`: candidates the collision check refuses at every roll (asked
+    /// for, or because no executable candidate exists).
+    pub pool: &'static str,
     /// The resting pose under placement `rest` (the candidates' poses stay in O).
     #[serde(skip_serializing_if = "Option::is_none")]
     pub rest: Option<super::plan::RestJson>,
@@ -150,8 +176,9 @@ pub fn run(args: Args) -> Result<(), AppError> {
         grasp_planner::BoundDefaults::Physical,
     )?;
     let mesh = load_mesh(&args.model)?;
-    let jc = JudgeConfig {
+    let mut jc = JudgeConfig {
         candidates: args.candidates,
+        pool: args.pool.pool(),
         mass_kg: args.model.mass,
         collider: args.collider.choice(),
         protocol: Protocol {
@@ -162,24 +189,57 @@ pub fn run(args: Args) -> Result<(), AppError> {
         pfc_samples: args.pfc_samples,
         ..JudgeConfig::default()
     };
-    let j = judge(&mesh, &cfg, &jc).map_err(judge_error)?;
-    let json = report(&args, &j, t0);
+    let mut j = judge(&mesh, &cfg, &jc).map_err(judge_error)?;
+    let no_executable = jc.pool == CandidatePool::Executable && j.candidates.is_empty();
+    if no_executable {
+        // Whether the collision check was right to refuse everything: physics on what it refused.
+        jc.pool = CandidatePool::Refused;
+        j = judge(&mesh, &cfg, &jc).map_err(judge_error)?;
+    }
+    let json = report(&args, &j, jc.pool, t0);
     if args.svg.is_some() || args.png.is_some() {
         let svg = scatter(&j, &args.model.mesh.display().to_string());
         super::svg::write_picture(&svg, args.svg.as_deref(), args.png.as_deref())?;
     }
     args.output.write_json(&json)?;
     args.output.summary(&summary(&json));
+    if no_executable {
+        return Err(AppError::NoFeasible(format!(
+            "no executable candidate on {} to judge the metrics with; {}",
+            args.model.mesh.display(),
+            refused_verdict(&json)
+        )));
+    }
     if json.candidates.is_empty() {
         return Err(AppError::NoFeasible(format!(
-            "no executable candidate on {} to judge the metrics with",
+            "no {} candidate on {} to judge the metrics with",
+            jc.pool.name(),
             args.model.mesh.display()
         )));
     }
     Ok(())
 }
 
-fn report(args: &Args, j: &Judgement, t0: Instant) -> EvaluateJson {
+/// What physics made of the refused candidates, for the exit-3 message.
+fn refused_verdict(j: &EvaluateJson) -> String {
+    if j.candidates.is_empty() {
+        return "the collision check refused none that could be simulated either".into();
+    }
+    let held: usize = j.candidates.iter().map(|c| c.simulated.successes).sum();
+    let valid: usize = j.candidates.iter().map(|c| c.simulated.valid).sum();
+    let good = j
+        .candidates
+        .iter()
+        .filter(|c| c.simulated.success_rate >= 0.8)
+        .count();
+    format!(
+        "of {} candidates the collision check refused (each tried at its top-down roll), {good} \
+         hold in >= 80 % of trials ({held} of {valid} trials held)",
+        j.candidates.len()
+    )
+}
+
+fn report(args: &Args, j: &Judgement, pool: CandidatePool, t0: Instant) -> EvaluateJson {
     let candidates = j
         .candidates
         .iter()
@@ -236,6 +296,7 @@ fn report(args: &Args, j: &Judgement, t0: Instant) -> EvaluateJson {
         } else {
             "as-modelled"
         },
+        pool: pool.name(),
         rest: j.rest.as_ref().map(super::plan::RestJson::of),
         candidates,
         verdicts,
@@ -252,9 +313,10 @@ fn summary(j: &EvaluateJson) -> String {
         .count();
     let _ = writeln!(
         s,
-        "{}: {} candidates across the {} ranking, {} trials each ({} collider); {} hold in >= 80 % of trials",
+        "{}: {} {} candidates across the {} ranking, {} trials each ({} collider); {} hold in >= 80 % of trials",
         j.mesh,
         j.candidates.len(),
+        j.pool,
         j.spread_by,
         j.trials,
         j.collider,

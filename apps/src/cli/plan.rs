@@ -86,9 +86,11 @@ pub struct PlannerArgs {
     /// Roll angles about the closing axis checked per grasp.
     #[arg(long, default_value_t = 100)]
     pub orientations: usize,
-    /// Collision check: the course's segments or the swept check with the table.
-    #[arg(long, value_enum, default_value_t = CollisionArg::Swept)]
-    pub collision: CollisionArg,
+    /// Collision check: the course's segments, the swept check with the table, or the open
+    /// gripper's approach with the table. Default: the profile's (`course`: swept, `physical`:
+    /// approach, the jaws stopping where they first touch).
+    #[arg(long, value_enum)]
+    pub collision: Option<CollisionArg>,
     /// Baxter's finger set: `narrow` (contacts 0.01-0.04 m apart, the course) or `wide`
     /// (0.03-0.075 m, the course's later years).
     #[arg(long, value_enum, default_value_t = Fingers::Narrow)]
@@ -426,7 +428,9 @@ pub fn config(
     cfg.pairs = pa.pairs;
     cfg.top = pa.top;
     cfg.orientations = pa.orientations;
-    cfg.collision = pa.collision.check();
+    if let Some(c) = pa.collision {
+        cfg.collision = c.check();
+    }
     cfg.mu = m.mu;
     cfg.gamma = m.gamma;
     cfg.facets = m.facets;
