@@ -1,5 +1,6 @@
 //! All 100 roll angles of one grasp on a ~12k-triangle pawn-like surface of revolution.
-//! Targets (issue 5, medians): segment check <= 0.5 ms, swept check <= 5 ms.
+//! Targets (issue 5, medians): segment check <= 0.5 ms, swept check <= 5 ms; the approach
+//! check (a subset of the swept one) is measured beside them.
 
 #[path = "../tests/common/mod.rs"]
 mod common;
@@ -25,6 +26,7 @@ fn rolls(c: &mut Criterion) {
     let gripper = ParallelGripper::baxter();
     let segments = Checks::segments(&object);
     let swept = Checks::swept(&object);
+    let approach = Checks::approach(&object);
     let report = check_rolls(&grasp, &gripper, &swept);
     eprintln!(
         "pawn: {} triangles, width {:.4} m, swept check: {} of 100 rolls feasible, course check: {}",
@@ -46,6 +48,13 @@ fn rolls(c: &mut Criterion) {
     });
     g.bench_function("swept_check_count", |b| {
         b.iter(|| count_colliding_rolls(black_box(&grasp), &gripper, &swept))
+    });
+    // The physical profile's check: the approach sweep alone.
+    g.bench_function("approach_check_report", |b| {
+        b.iter(|| check_rolls(black_box(&grasp), &gripper, &approach))
+    });
+    g.bench_function("approach_check_count", |b| {
+        b.iter(|| count_colliding_rolls(black_box(&grasp), &gripper, &approach))
     });
     g.bench_function("swept_first_feasible", |b| {
         b.iter(|| first_feasible(black_box(&grasp), &gripper, &swept))

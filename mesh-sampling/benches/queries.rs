@@ -1,7 +1,7 @@
 //! Hot paths on a generated pawn of the course pawn's size (about 12,000 triangles):
-//! load + repair of its unwelded OBJ text, projection of points within 2 cm, ray casts, and
-//! 1,000 area-uniform surface samples. `apps/benches/mesh_pawn.rs` runs the same on the real
-//! course pawn.
+//! load + repair of its unwelded OBJ text, projection of points within 2 cm, ray casts,
+//! 1,000 area-uniform surface samples, and the resting pose of the pawn put down tilted.
+//! `apps/benches/mesh_pawn.rs` runs the same on the real course pawn.
 
 use std::fmt::Write as _;
 use std::hint::black_box;
@@ -78,6 +78,21 @@ fn benches(c: &mut Criterion) {
     });
     g.bench_function("surface_samples_1000", |b| {
         b.iter(|| sample_surface(black_box(&mesh), 1000, 5))
+    });
+    // Put down 60 degrees off its base, the pawn topples: the walk over the hull's faces.
+    let p_OC = mesh.mass_properties().p_OC;
+    let tilt = 60f64.to_radians();
+    let down_O = Vector3::new(tilt.sin(), 0.0, -tilt.cos());
+    let rest = mesh.resting_pose(&p_OC, &down_O).unwrap();
+    eprintln!(
+        "resting_pose from 60 degrees: {} pivots, margin {:.4} m",
+        rest.pivots, rest.margin
+    );
+    g.bench_function("resting_pose_from_60_degrees", |b| {
+        b.iter(|| {
+            mesh.resting_pose(black_box(&p_OC), black_box(&down_O))
+                .unwrap()
+        })
     });
     g.finish();
 }
