@@ -11,7 +11,7 @@ use rayon::prelude::*;
 
 use crate::collision::{check, checks, collision_free_rolls};
 use crate::{
-    PlanConfig, PlanError, PlannedGrasp, Scorer, contact_model, draw_round, normalize,
+    PlanConfig, PlanError, PlannedGrasp, Roll, Scorer, contact_model, draw_round, normalize,
     sample_points, sub_seed, with_seed, wrench_space,
 };
 
@@ -32,7 +32,7 @@ pub fn spread_candidates(
     cfg: &PlanConfig,
     n: usize,
 ) -> Result<Vec<PlannedGrasp>, PlanError> {
-    spread(mesh, cfg, n, CandidatePool::Executable)
+    spread_pool(mesh, cfg, n, CandidatePool::Executable)
 }
 
 /// Which candidates [`spread_pool`] draws from.
@@ -97,15 +97,6 @@ pub fn spread_pool(
     n: usize,
     pool: CandidatePool,
 ) -> Result<Vec<PlannedGrasp>, PlanError> {
-    spread(mesh, cfg, n, pool)
-}
-
-fn spread(
-    mesh: &mesh_sampling::MeshSurface,
-    cfg: &PlanConfig,
-    n: usize,
-    pool: CandidatePool,
-) -> Result<Vec<PlannedGrasp>, PlanError> {
     crate::plan::validate(cfg)?;
     if n == 0 {
         return Err(PlanError::Invalid {
@@ -116,7 +107,7 @@ fn spread(
     }
     if cfg.placement == crate::Placement::Rest {
         let at = crate::plan::AtRest::new(mesh, cfg)?;
-        let mut grasps = spread(&at.mesh_T, &at.cfg_T, n, pool)?;
+        let mut grasps = spread_pool(&at.mesh_T, &at.cfg_T, n, pool)?;
         for g in &mut grasps {
             at.to_O(g);
         }
@@ -149,31 +140,26 @@ fn spread(
                     return (None, None);
                 };
                 let roll = check(&candidate, &cfg.gripper, &checks, cfg.orientations);
-                let grasp =
-                    match (pool, roll) {
-                        (CandidatePool::Executable, Some(roll)) => Some(PlannedGrasp {
-                            rolls: collision_free_rolls(&candidate, &cfg.gripper, &checks),
-                            candidate,
-                            score,
-                            normalized_score: 0.0,
-                            roll_index: roll.index,
-                            theta: roll.theta,
-                            X_OG: roll.X_OG,
-                            round,
-                        }),
-                        (CandidatePool::Refused, None) => top_down(&candidate, cfg.orientations)
-                            .map(|(index, theta, X_OG)| PlannedGrasp {
-                                rolls: Vec::new(),
-                                candidate,
-                                score,
-                                normalized_score: 0.0,
-                                roll_index: index,
-                                theta,
-                                X_OG,
-                                round,
-                            }),
-                        _ => None,
-                    };
+                let posed = match (pool, roll) {
+                    (CandidatePool::Executable, Some(roll)) => Some((
+                        roll,
+                        collision_free_rolls(&candidate, &cfg.gripper, &checks),
+                    )),
+                    (CandidatePool::Refused, None) => {
+                        top_down(&candidate, cfg.orientations).map(|roll| (roll, Vec::new()))
+                    }
+                    _ => None,
+                };
+                let grasp = posed.map(|(roll, rolls)| PlannedGrasp {
+                    rolls,
+                    candidate,
+                    score,
+                    normalized_score: 0.0,
+                    roll_index: roll.index,
+                    theta: roll.theta,
+                    X_OG: roll.X_OG,
+                    round,
+                });
                 (Some(score), grasp)
             })
             .collect();
@@ -222,17 +208,16 @@ fn spread(
 /// The roll of `candidate` (of `n`) whose approach points most nearly down (+z of the placed
 /// frame is up), the first of equals: the approach a robot would try first. `None` for
 /// coincident contacts.
-fn top_down(
-    candidate: &CandidateGrasp,
-    n: usize,
-) -> Option<(usize, f64, nalgebra::Isometry3<f64>)> {
+fn top_down(candidate: &CandidateGrasp, n: usize) -> Option<Roll> {
     let pair = ContactPair::new(candidate.contacts[0].p_OS, candidate.contacts[1].p_OS).ok()?;
     let up = Vector3::z_axis();
+    let down = |roll: &Roll| (roll.X_OG.rotation * Vector3::z()).z;
     roll_angles(n)
         .enumerate()
-        .map(|(i, theta)| (i, theta, pair.frame_O(theta, &up)))
-        .min_by(|a, b| {
-            let down = |X: &nalgebra::Isometry3<f64>| (X.rotation * Vector3::z()).z;
-            down(&a.2).total_cmp(&down(&b.2))
+        .map(|(index, theta)| Roll {
+            index,
+            theta,
+            X_OG: pair.frame_O(theta, &up),
         })
+        .min_by(|a, b| down(a).total_cmp(&down(b)))
 }
