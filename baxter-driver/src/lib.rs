@@ -70,7 +70,7 @@ pub use description::{Arm, BAXTER_URDF, BaxterModel, NEUTRAL};
 pub use error::{IkError, KinematicsError, ModelError};
 pub use ik::{IkGoal, IkOptions, IkSolution, IkSolver};
 pub use robot::{GripperState, Image, JointState, Robot, RobotError};
-pub use sim::{ObjectShape, SimBaxter, SimConfig, SimError, SimObject};
+pub use sim::{GripperModel, ObjectShape, SimBaxter, SimConfig, SimError, SimObject};
 pub use urdf_model::UrdfModel;
 
 /// The README's examples, compiled and run as doc tests.

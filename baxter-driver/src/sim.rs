@@ -10,7 +10,9 @@
 //!
 //! The gripper's endpoint frame E is the arm's `*_gripper` link, taken as the centre between
 //! the finger pads: the fingers slide along E's y axis, the pads span
-//! `|x| ≤ pad_half_width_m` and `|z| ≤ pad_half_length_m` in E.
+//! `|x| ≤ pad_half_width_m` and `|z| ≤ pad_half_length_m` in E, and each finger is
+//! `finger_thickness_m` thick behind its pad. What lies past a finger's back does not stop
+//! it; an object with material where a finger is (the finger inside it) is not between them.
 
 #![allow(non_snake_case)]
 
@@ -115,7 +117,7 @@ fn box_corners(h: &Vector3<f64>) -> [Point3<f64>; 8] {
 }
 
 /// Geometry and speed of the simulated electric parallel gripper.
-#[derive(Debug, Clone, PartialEq)]
+#[derive(Debug, Clone, Copy, PartialEq)]
 pub struct GripperModel {
     /// Opening at 100 % (m).
     pub max_opening_m: f64,
@@ -125,6 +127,9 @@ pub struct GripperModel {
     pub pad_half_width_m: f64,
     /// Half length of a finger pad along E's z (m).
     pub pad_half_length_m: f64,
+    /// Finger thickness behind the pad along E's y (m): material there is inside the finger;
+    /// further out it is behind the finger and does not touch it.
+    pub finger_thickness_m: f64,
     /// Force reported while holding (percent of maximum).
     pub holding_force_percent: f64,
 }
@@ -136,6 +141,7 @@ impl Default for GripperModel {
             speed_m_per_s: 0.1,
             pad_half_width_m: 0.01,
             pad_half_length_m: 0.015,
+            finger_thickness_m: 0.0135,
             holding_force_percent: 30.0,
         }
     }
@@ -244,6 +250,10 @@ impl SimBaxter {
         positive("gripper.max_opening_m", config.gripper.max_opening_m)?;
         positive("gripper.speed_m_per_s", config.gripper.speed_m_per_s)?;
         positive("gripper.pad_half_width_m", config.gripper.pad_half_width_m)?;
+        positive(
+            "gripper.finger_thickness_m",
+            config.gripper.finger_thickness_m,
+        )?;
         positive(
             "gripper.pad_half_length_m",
             config.gripper.pad_half_length_m,
@@ -455,22 +465,44 @@ impl SimBaxter {
         }
     }
 
-    /// Extent `[y_lo, y_hi]` (m) along E's y of the part of object `o` inside the pad slab.
-    fn jaw_extent(&self, X_BE: &Isometry3<f64>, o: &SimObject) -> Option<(f64, f64)> {
+    /// Extent `[y_lo, y_hi]` (m) along E's y of object `o` between the pads, whose inner faces
+    /// are `half_gap` from E: what lies inside the pad slab and within the gap. `None` when
+    /// nothing is, or when a finger is in the object.
+    ///
+    /// A sampled surface point whose sphere reaches past a face touches it (the fingers open
+    /// beside a surface the planner found clear, within the samples' radius); its centre more
+    /// than half the finger's thickness past the face is inside the finger or where it came
+    /// through closing from fully open. Points past the fully open finger's back, a body that
+    /// goes on behind it, do not stop the fingers. A box, convex, that reaches past a face
+    /// holds that finger inside it.
+    fn jaw_extent(
+        &self,
+        X_BE: &Isometry3<f64>,
+        o: &SimObject,
+        half_gap: f64,
+    ) -> Option<(f64, f64)> {
         let gm = &self.config.gripper;
         let X_EO = X_BE.inverse() * o.X_BO;
         match &o.shape {
             ObjectShape::Points { points_O, radius } => {
+                let open_back = 0.5 * gm.max_opening_m + gm.finger_thickness_m;
                 let mut lo = f64::INFINITY;
                 let mut hi = f64::NEG_INFINITY;
                 for p in points_O {
                     let p_E = X_EO * p;
-                    if p_E.x.abs() <= gm.pad_half_width_m + radius
-                        && p_E.z.abs() <= gm.pad_half_length_m + radius
-                    {
-                        lo = lo.min(p_E.y - radius);
-                        hi = hi.max(p_E.y + radius);
+                    // The samples lie on the surface: across the pad they count where they
+                    // are; their radius closes the surface only along the closing axis.
+                    if p_E.x.abs() > gm.pad_half_width_m || p_E.z.abs() > gm.pad_half_length_m {
+                        continue;
                     }
+                    if p_E.y.abs() - radius > open_back {
+                        continue; // past the open finger's back
+                    }
+                    if p_E.y.abs() - half_gap > 0.5 * gm.finger_thickness_m {
+                        return None; // inside the finger, or where it came through
+                    }
+                    lo = lo.min((p_E.y - radius).max(-half_gap));
+                    hi = hi.max((p_E.y + radius).min(half_gap));
                 }
                 (lo <= hi).then_some((lo, hi))
             }
@@ -509,7 +541,8 @@ impl SimBaxter {
                         }
                     }
                 }
-                (lo <= hi).then_some((lo, hi))
+                let half = half_gap + 1e-9;
+                (lo <= hi && lo >= -half && hi <= half).then_some((lo, hi))
             }
         }
     }
@@ -547,11 +580,7 @@ impl SimBaxter {
             if held_elsewhere.contains(&k) {
                 continue;
             }
-            if let Some((lo, hi)) = self.jaw_extent(&X_BE, o) {
-                let half = 0.5 * g.opening + 1e-9;
-                if lo < -half || hi > half {
-                    continue; // not between the fingers
-                }
+            if let Some((lo, hi)) = self.jaw_extent(&X_BE, o, 0.5 * g.opening) {
                 if s_new <= hi - lo {
                     if grip.is_none_or(|(_, l, hh)| hi - lo > hh - l) {
                         grip = Some((k, lo, hi));

@@ -8,7 +8,7 @@ use baxter_driver::cartesian::{CartesianOptions, compute_cartesian_path};
 use baxter_driver::description::{Arm, NEUTRAL};
 use baxter_driver::ik::{IkGoal, IkOptions};
 use baxter_driver::robot::{Robot, RobotError};
-use baxter_driver::sim::{ObjectShape, SimBaxter, SimConfig, SimObject};
+use baxter_driver::sim::{GripperModel, ObjectShape, SimBaxter, SimConfig, SimObject};
 use baxter_driver::trajectory::{TimingOptions, time_parametrize};
 use nalgebra::{Isometry3, Point3, Translation3, UnitQuaternion, Vector3};
 
@@ -180,6 +180,67 @@ fn point_sampled_objects_can_be_gripped() {
         s.position_percent
     );
     assert!(sim.objects()[i].X_BO.translation.z > TABLE_Z + 0.12);
+}
+
+/// A 2 cm block between Baxter's narrow fingers (5.17 cm open, 1 cm wide pads, 13.5 mm thick)
+/// joined to a plate from `plate_y` to `plate_y` + 1 cm along E's y; returns the pick's
+/// gripper state and width (m).
+fn grip_block_with_plate(plate_y: f64) -> (bool, f64, Option<usize>) {
+    let gripper = GripperModel {
+        max_opening_m: 0.051_667,
+        pad_half_width_m: 0.005,
+        ..GripperModel::default()
+    };
+    let mut sim = SimBaxter::new(SimConfig {
+        gripper,
+        ..SimConfig::default()
+    })
+    .unwrap();
+    let grid = |y0: f64, y1: f64| {
+        let mut pts = Vec::new();
+        for a in 0..=4 {
+            for b in 0..=8 {
+                let y = y0 + (y1 - y0) * a as f64 / 4.0;
+                pts.push(Point3::new(-0.004 + 0.001 * b as f64, y, 0.0));
+            }
+        }
+        pts
+    };
+    let mut pts = grid(-0.01, 0.01);
+    pts.extend(grid(plate_y, plate_y + 0.01));
+    sim.add_object(SimObject {
+        name: "block".into(),
+        X_BO: Isometry3::translation(0.65, 0.35, TABLE_Z + 0.025),
+        shape: ObjectShape::Points {
+            points_O: pts,
+            radius: 0.001,
+        },
+        color: [0, 200, 0],
+    })
+    .unwrap();
+    sim.enable().unwrap();
+    sim.gripper_calibrate(Arm::Left).unwrap();
+    let held = pick(&mut sim, Vector3::zeros());
+    let s = sim.gripper_state(Arm::Left).unwrap();
+    let width = s.position_percent / 100.0 * gripper.max_opening_m;
+    (held, width, sim.held_object(Arm::Left))
+}
+
+#[test]
+fn what_lies_past_a_fingers_back_does_not_stop_it() {
+    // The open finger's face is 2.58 cm from E and its back 3.93 cm: a plate from 4.5 cm is
+    // beyond it (like a pawn's head above a finger in its neck), and the block is held.
+    let (held, width, object) = grip_block_with_plate(0.045);
+    assert!(held, "held by the block");
+    assert!(
+        (width - 0.022).abs() < 1e-6,
+        "the block and its points' radius: {width}"
+    );
+    assert_eq!(object, Some(0));
+    // A plate from 3 cm is where the open finger is (2.58-3.93 cm): the finger is in the
+    // object, which holds nothing between the pads.
+    let (held, width, object) = grip_block_with_plate(0.03);
+    assert!(!held && width.abs() < 1e-9 && object.is_none(), "{width}");
 }
 
 #[test]

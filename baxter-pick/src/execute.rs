@@ -12,13 +12,13 @@ use nalgebra::{DVector, Isometry3, Point3};
 use crate::error::{PickError, Rejection, summarize};
 use crate::grasps::PickGrasp;
 use crate::motion::{MotionPlanner, Segment};
+use crate::pick::PickSetup;
 use crate::sequence::SequenceParams;
 
-/// How the gripper is checked after closing.
+/// How the gripper is checked after closing (the reported position becomes a width through
+/// the mounted gripper's opening, [`crate::PickSetup::gripper`]).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct VerifyParams {
-    /// Opening at 100 % (m): converts the reported percent into a width.
-    pub max_opening_m: f64,
     /// Largest difference between the reported width and the grasp's width (m, default 0.01).
     pub width_tolerance_m: f64,
     /// Longest wait for the fingers to stop (s, default 3).
@@ -28,7 +28,6 @@ pub struct VerifyParams {
 impl Default for VerifyParams {
     fn default() -> Self {
         Self {
-            max_opening_m: 0.1,
             width_tolerance_m: 0.01,
             gripper_timeout_s: 3.0,
         }
@@ -76,7 +75,6 @@ impl ExecParams {
         let v = &self.verify;
         for (name, x) in [
             ("exec.verify.width_tolerance_m", v.width_tolerance_m),
-            ("exec.verify.max_opening_m", v.max_opening_m),
             ("exec.verify.gripper_timeout_s", v.gripper_timeout_s),
             ("exec.settle_tolerance_rad", self.settle_tolerance_rad),
             ("exec.settle_timeout_s", self.settle_timeout_s),
@@ -146,6 +144,8 @@ struct Exec<'r, 'p> {
     robot: &'r mut dyn Robot,
     planner: &'p MotionPlanner<'p>,
     params: ExecParams,
+    /// The gripper's opening at 100 % (m).
+    max_opening_m: f64,
     log: ExecutionLog,
     attempt: usize,
     grasp: usize,
@@ -232,14 +232,14 @@ impl Exec<'_, '_> {
             attempt: self.attempt,
             t_s,
             state,
-            width_m: state.position_percent / 100.0 * v.max_opening_m,
+            width_m: state.position_percent / 100.0 * self.max_opening_m,
         });
         Ok(state)
     }
 
     fn verify(&self, state: &GripperState, expected: Option<f64>) -> Result<(), Rejection> {
         let v = self.params.verify;
-        let width_m = state.position_percent / 100.0 * v.max_opening_m;
+        let width_m = state.position_percent / 100.0 * self.max_opening_m;
         if state.missed || !state.gripping {
             return Err(Rejection::Missed { width_m });
         }
@@ -257,7 +257,9 @@ impl Exec<'_, '_> {
 }
 
 /// Picks the object at `X_BO` with the first executable grasp of `grasps` and places it where
-/// `sequence` says. `q_overhead` is the overhead configuration every attempt starts from.
+/// `setup.sequence` says, within `setup.exec`'s limits and checks (the reported gripper
+/// position becomes a width through `setup.gripper`). `q_overhead` is the overhead
+/// configuration every attempt starts from.
 ///
 /// Returns the 0-based index of the grasp that completed, and the log (also on failure).
 ///
@@ -271,13 +273,14 @@ pub fn execute_pick(
     q_overhead: &DVector<f64>,
     X_BO: &Isometry3<f64>,
     grasps: &[PickGrasp],
-    sequence: &SequenceParams,
-    params: &ExecParams,
+    setup: &PickSetup,
 ) -> (Result<usize, PickError>, ExecutionLog) {
+    let sequence = &setup.sequence;
     let mut ex = Exec {
         robot,
         planner,
-        params: *params,
+        params: setup.exec,
+        max_opening_m: setup.gripper.max_opening_m,
         log: ExecutionLog::default(),
         attempt: 0,
         grasp: 0,

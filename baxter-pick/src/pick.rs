@@ -2,8 +2,9 @@
 
 use std::time::Instant;
 
-use baxter_driver::{Arm, Robot};
+use baxter_driver::{Arm, GripperModel, Robot};
 use grasp_planner::{PlanConfig, PlanResult};
+use gripper_collision::ParallelGripper;
 use mesh_sampling::MeshSurface;
 use nalgebra::{Isometry3, Vector3};
 
@@ -30,6 +31,10 @@ pub struct PickSetup {
     pub table_z: f64,
     /// Overhead gripper position (m, base), pointing down.
     pub overhead_B: Vector3<f64>,
+    /// The mounted gripper (default: baxter-driver's simulated one, 10 cm open, 2 cm wide
+    /// pads): its opening at 100 % turns the reported position into the width checked after
+    /// closing, and a simulation built for the pick ([`crate::sim_with_object`]) has it.
+    pub gripper: GripperModel,
 }
 
 impl PickSetup {
@@ -42,7 +47,28 @@ impl PickSetup {
             motion: MotionOptions::default(),
             table_z,
             overhead_B: default_overhead(arm),
+            gripper: GripperModel::default(),
         }
+    }
+
+    /// This set-up with the gripper that carries `fingers` (a planner's gripper, whose grasps
+    /// the pick executes): it opens to their fully open gap, and its pads are as wide as they
+    /// are, centred on the endpoint E.
+    ///
+    /// ```
+    /// use baxter_driver::Arm;
+    /// use baxter_pick::PickSetup;
+    /// use gripper_collision::ParallelGripper;
+    /// let setup = PickSetup::new(Arm::Left, -0.2).with_fingers(&ParallelGripper::baxter());
+    /// // Baxter's narrow fingers: closed at 1 cm, a 4.17 cm stroke, 1 cm wide.
+    /// assert!((setup.gripper.max_opening_m - 0.051_666).abs() < 1e-6);
+    /// assert_eq!(setup.gripper.pad_half_width_m, 0.005);
+    /// ```
+    #[must_use]
+    pub fn with_fingers(mut self, fingers: &ParallelGripper) -> Self {
+        self.gripper.max_opening_m = fingers.open_width();
+        self.gripper.pad_half_width_m = 0.5 * fingers.params().finger_width;
+        self
     }
 }
 
@@ -70,6 +96,14 @@ pub fn pick_on(
 ) -> Result<PickRun, PickError> {
     setup.sequence.validate()?;
     setup.exec.validate()?;
+    let opening = setup.gripper.max_opening_m;
+    if !(opening.is_finite() && opening > 0.0) {
+        return Err(PickError::InvalidField {
+            field: "gripper.max_opening_m",
+            expected: "finite and > 0 (m)",
+            value: opening,
+        });
+    }
     if !setup.table_z.is_finite() {
         return Err(PickError::InvalidField {
             field: "table_z",
@@ -80,15 +114,7 @@ pub fn pick_on(
     let scene = ArmScene::read(robot, setup)?;
     let planner = scene.planner(setup);
     let q_overhead = planner.overhead(setup.overhead_B)?;
-    let (result, log) = execute_pick(
-        robot,
-        &planner,
-        &q_overhead,
-        X_BO,
-        grasps,
-        &setup.sequence,
-        &setup.exec,
-    );
+    let (result, log) = execute_pick(robot, &planner, &q_overhead, X_BO, grasps, setup);
     Ok(PickRun {
         result,
         log,

@@ -16,9 +16,9 @@ use crate::scene::sim_object;
 /// Surface points the simulated object is made of ([`sim_object`]).
 const SIM_OBJECT_SAMPLES: usize = 4000;
 
-/// A simulated Baxter with the table top at `table_z` (m, base) and the object `mesh` at
-/// `X_BO` ([`sim_object`], surface points drawn with `seed`), enabled; returns the robot and
-/// the object's index.
+/// A simulated Baxter for `setup` (its table top at `setup.table_z`, m, base, and its gripper
+/// `setup.gripper` on both arms) with the object `mesh` at `X_BO` ([`sim_object`], surface
+/// points drawn with `seed`), enabled; returns the robot and the object's index.
 ///
 /// # Errors
 /// [`PickError::Sim`] when the simulation refuses the scene, [`PickError::Robot`] when it
@@ -28,11 +28,12 @@ pub fn sim_with_object(
     name: &str,
     mesh: &MeshSurface,
     X_BO: Isometry3<f64>,
-    table_z: f64,
+    setup: &PickSetup,
     seed: u64,
 ) -> Result<(SimBaxter, usize), PickError> {
     let mut sim = SimBaxter::new(SimConfig {
-        table_top_z: table_z,
+        table_top_z: setup.table_z,
+        gripper: setup.gripper,
         ..SimConfig::default()
     })?;
     let id = sim.add_object(sim_object(name, mesh, X_BO, SIM_OBJECT_SAMPLES, seed))?;
@@ -250,7 +251,7 @@ pub fn each_grasp_alone(
 ) -> Result<Vec<GraspTrial>, PickError> {
     let mut v = Vec::new();
     for (k, g) in grasps.iter().enumerate() {
-        let (mut robot, id) = sim_with_object(name, mesh, X_BO, setup.table_z, seed)?;
+        let (mut robot, id) = sim_with_object(name, mesh, X_BO, setup, seed)?;
         let r = pick_on(&mut robot, setup, &X_BO, std::slice::from_ref(g))?;
         let fin = robot.objects()[id].X_BO;
         let err = (fin.translation.vector - r.target_X_BO.translation.vector).norm();
@@ -293,11 +294,50 @@ mod tests {
     #[test]
     fn the_sim_holds_the_object_and_is_enabled() {
         let (mesh, X_BO, _) = scene();
-        let (mut sim, id) = sim_with_object("box", &mesh, X_BO, -0.2, 1).unwrap();
+        let setup = PickSetup::new(Arm::Left, -0.2);
+        let (mut sim, id) = sim_with_object("box", &mesh, X_BO, &setup, 1).unwrap();
         assert_eq!(id, 0);
         assert!(sim.is_enabled().unwrap());
         assert_eq!(sim.objects()[0].name, "box");
         assert_eq!(sim.objects()[0].X_BO, X_BO);
+        assert_eq!(sim.config().gripper, setup.gripper);
+    }
+
+    #[test]
+    fn a_pick_with_the_planners_fingers_measures_with_them() {
+        // Baxter's narrow fingers open to 5.17 cm: the 4 cm box closes them to about 80 %, which
+        // is its width only through their own opening (the default 10 cm gripper reads 40 %).
+        let (mesh, X_BO, g) = scene();
+        let setup = PickSetup::new(Arm::Left, -0.2)
+            .with_fingers(&gripper_collision::ParallelGripper::baxter());
+        let (mut sim, id) = sim_with_object("box", &mesh, X_BO, &setup, 1).unwrap();
+        assert_eq!(
+            sim.config().gripper.max_opening_m,
+            setup.gripper.max_opening_m
+        );
+        let grasps = GraspSource::Given(vec![g]);
+        let r = pick_in_sim(&mut sim, id, &mesh, &X_BO, &setup, &grasps).unwrap();
+        let run = r.outcome.run.as_ref().unwrap();
+        assert!(r.completed(), "{:?}", run.log.rejected);
+        let close = run
+            .log
+            .gripper_events
+            .iter()
+            .find(|e| e.action == "close")
+            .unwrap();
+        // The box's surface points (their radius on each side) between the pads.
+        assert!((0.04..0.043).contains(&close.width_m), "{}", close.width_m);
+        let percent = close.state.position_percent;
+        assert!(
+            (percent / 100.0 * 0.051_666_7 - close.width_m).abs() < 1e-6,
+            "{percent}"
+        );
+        assert!(percent > 77.0, "{percent}");
+        // A gripper that cannot open is refused before anything moves.
+        let mut shut = setup.clone();
+        shut.gripper.max_opening_m = 0.0;
+        let e = pick_on(&mut sim, &shut, &X_BO, &[]).unwrap_err();
+        assert!(e.to_string().contains("gripper.max_opening_m"), "{e}");
     }
 
     #[test]
@@ -332,7 +372,7 @@ mod tests {
         let (mesh, X_BO, g) = scene();
         let setup = PickSetup::new(Arm::Left, -0.2);
         let grasps = GraspSource::Given(vec![g]);
-        let (mut sim, id) = sim_with_object("box", &mesh, X_BO, -0.2, 1).unwrap();
+        let (mut sim, id) = sim_with_object("box", &mesh, X_BO, &setup, 1).unwrap();
         let r = pick_in_sim(&mut sim, id, &mesh, &X_BO, &setup, &grasps).unwrap();
         assert!(r.completed() && r.final_error.is_none());
         let fin = r.final_X_BO.unwrap();
@@ -355,7 +395,7 @@ mod tests {
         );
 
         // Relocating with a known pose reports that pose; without a source nothing is read.
-        let (mut sim, _) = sim_with_object("box", &mesh, X_BO, -0.2, 1).unwrap();
+        let (mut sim, _) = sim_with_object("box", &mesh, X_BO, &setup, 1).unwrap();
         let there = Isometry3::translation(0.7, 0.45, -0.2);
         let mut again = KnownPose { X_BO: there };
         let r =
@@ -364,7 +404,7 @@ mod tests {
         let p = r.placement(0.01).unwrap();
         assert!(p.position_error_m < 1e-12 && p.angle_error_rad < 1e-12);
         // A relocation that fails is the verdict, after the place.
-        let (mut sim, _) = sim_with_object("box", &mesh, X_BO, -0.2, 1).unwrap();
+        let (mut sim, _) = sim_with_object("box", &mesh, X_BO, &setup, 1).unwrap();
         let mut tf = crate::TfFrame {
             frame: "box".into(),
             timeout_s: 0.1,
@@ -374,7 +414,7 @@ mod tests {
         let e = r.verdict(0.01).unwrap_err();
         assert!(matches!(e, PickFailure::Relocate(_)), "{e:?}");
         assert!(e.to_string().starts_with("after the place: "), "{e}");
-        let (mut sim, _) = sim_with_object("box", &mesh, X_BO, -0.2, 1).unwrap();
+        let (mut sim, _) = sim_with_object("box", &mesh, X_BO, &setup, 1).unwrap();
         let r = pick_and_relocate(&mut sim, &mesh, &X_BO, &setup, &grasps, None).unwrap();
         assert!(r.completed() && r.final_X_BO.is_none());
     }

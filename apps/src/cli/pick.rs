@@ -460,7 +460,7 @@ fn run_on_sim(
     grasps: &GraspSource,
 ) -> Result<(PickReport, Option<Vec<EachJson>>), AppError> {
     let seed = args.model.seed;
-    let (sim, id) = sim_with_object(name, mesh, X_BO, setup.table_z, seed).map_err(app_error)?;
+    let (sim, id) = sim_with_object(name, mesh, X_BO, setup, seed).map_err(app_error)?;
     #[cfg(feature = "testing")]
     let mut robot = {
         let mut r = baxter_pick::testing::FaultySim::new(sim);
@@ -536,9 +536,11 @@ pub fn run(args: Args) -> Result<(), AppError> {
             let text = read(p, "grasps file")?;
             let bad = |reason| AppError::BadInput(format!("grasps {}: {reason}", p.display()));
             let g = parse_grasps_json(&text).map_err(bad)?;
-            let depth = plan_gripper(&text)
-                .map_err(bad)?
-                .map_or(0.0, |g| g.params().contact_depth);
+            let fingers = plan_gripper(&text).map_err(bad)?;
+            if let Some(f) = &fingers {
+                setup = setup.with_fingers(f);
+            }
+            let depth = fingers.map_or(0.0, |g| g.params().contact_depth);
             (GraspSource::Given(g), "file", depth)
         }
         None => {
@@ -550,6 +552,7 @@ pub fn run(args: Args) -> Result<(), AppError> {
                 grasp_planner::BoundDefaults::Physical,
             )?;
             let depth = cfg.gripper.params().contact_depth;
+            setup = setup.with_fingers(&cfg.gripper);
             let source = GraspSource::Plan {
                 config: Box::new(cfg),
                 reach_check: !args.no_reach_check,
