@@ -576,11 +576,45 @@ pub fn first_feasible(
     if !gripper.accepts_width(grasp.width()) {
         return None;
     }
+    if open_fingers_always_hit(grasp, gripper, checks) {
+        return None;
+    }
     let prepared = Prepared::new(grasp.width(), gripper, checks, false);
     roll_angles(checks.orientations).find_map(|theta| {
         let X_OG = grasp.frame_O(theta, &checks.up_O);
         let hit = prepared.roll(&X_OG, &mut |_| true);
         (!hit).then_some((theta, X_OG))
+    })
+}
+
+/// Whether the open fingers meet the object at every roll, found without trying the rolls: the
+/// roll turns G about its closing axis, and each open finger's box holds the piece of that axis
+/// across the finger's thickness when the contacts' level lies within the finger's length
+/// (`0 < contact_depth < finger_length`). A surface crossing either piece is then inside a
+/// finger at every roll, which the approach sweep of the swept and approach checks ends in.
+/// On the course pawn it settles a quarter of the physical profile's colliding candidates with
+/// two rays instead of 100 rolls' sweeps.
+fn open_fingers_always_hit(
+    grasp: &ContactPair,
+    gripper: &ParallelGripper,
+    checks: &Checks<'_>,
+) -> bool {
+    let p = gripper.params();
+    let applies = matches!(checks.method, Method::Swept | Method::Approach)
+        && p.contact_depth > 0.0
+        && p.contact_depth < p.finger_length;
+    if !applies {
+        return false;
+    }
+    // Inset from the box's faces so that only crossings strictly inside it count.
+    const INSET: f64 = 1e-6;
+    let length = p.finger_thickness - 2.0 * INSET;
+    let y_O = grasp.closing_axis_O().into_inner();
+    let mesh = checks.object.trimesh();
+    [-1.0, 1.0].iter().any(|side: &f64| {
+        let start = grasp.midpoint_O() + y_O * (side * (gripper.open_width() / 2.0 + INSET));
+        let ray = Ray::new(point_to_glam(&start), vec_to_glam(&(y_O * *side)));
+        mesh.cast_local_ray(&ray, length, false).is_some()
     })
 }
 

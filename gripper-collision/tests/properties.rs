@@ -6,7 +6,7 @@ mod common;
 use common::{MeshBuf, cuboid};
 use gripper_collision::{
     Checks, ContactPair, GraspReport, GripperParams, Method, ObjectGeometry, ParallelGripper,
-    Stage, check_rolls, count_colliding_rolls, pose_collides,
+    Stage, check_rolls, count_colliding_rolls, first_feasible, pose_collides,
 };
 use nalgebra::{Isometry3, Point3, Translation3, UnitQuaternion, Vector3};
 use proptest::prelude::*;
@@ -92,6 +92,36 @@ proptest! {
                     prop_assert!((p.travel - q.travel).abs() < 1e-6);
                 }
             }
+        }
+    }
+
+    #[test]
+    fn first_feasible_is_the_reports_first_feasible_roll(s in scene(), ox in -0.02..0.02f64) {
+        // With the pads centred on the contacts (contact_depth > 0) first_feasible may settle a
+        // grasp without its rolls (a surface across an open finger's piece of the closing
+        // axis); it still gives the full report's first feasible roll. A wall 2.6-3.6 cm from
+        // the axis, sometimes across the finger's piece, sometimes beside it.
+        let gripper = ParallelGripper::new(GripperParams {
+            contact_depth: 0.015,
+            ..GripperParams::default()
+        })
+        .unwrap();
+        let mut mesh = s.mesh.clone();
+        let c = s.grasp.midpoint_O();
+        mesh.add(&cuboid(
+            Point3::new(c.x + ox - 0.004, c.y + 0.026, c.z - 0.01),
+            Point3::new(c.x + ox + 0.004, c.y + 0.036, c.z + 0.01),
+        ));
+        let object = mesh.object();
+        for method in [Method::Swept, Method::Approach] {
+            let checks = Checks::swept(&object).with_method(method).with_orientations(ROLLS).unwrap();
+            let report = check_rolls(&s.grasp, &gripper, &checks);
+            let want = report
+                .width_in_range
+                .then(|| report.first_feasible().map(|r| r.theta))
+                .flatten();
+            let got = first_feasible(&s.grasp, &gripper, &checks).map(|(theta, _)| theta);
+            prop_assert_eq!(got, want, "{:?}", method);
         }
     }
 
