@@ -52,8 +52,11 @@ impl PickSetup {
     }
 
     /// This set-up with the gripper that carries `fingers` (a planner's gripper, whose grasps
-    /// the pick executes): it opens to their fully open gap, and its pads are as wide as they
-    /// are, centred on the endpoint E.
+    /// the pick executes): it opens to their fully open gap, its pads are as wide as they are,
+    /// and the endpoint E, the pads' centre half a pad length behind the fingertips, sits
+    /// `pad_half_length_m - contact_depth` behind the grasp frame
+    /// ([`SequenceParams::tool_offset_m`]): 0.015 m for fingertips at the contacts (the course),
+    /// 0 for pads centred on them (the physical profile).
     ///
     /// ```
     /// use baxter_driver::Arm;
@@ -63,11 +66,14 @@ impl PickSetup {
     /// // Baxter's narrow fingers: closed at 1 cm, a 4.17 cm stroke, 1 cm wide.
     /// assert!((setup.gripper.max_opening_m - 0.051_666).abs() < 1e-6);
     /// assert_eq!(setup.gripper.pad_half_width_m, 0.005);
+    /// assert_eq!(setup.sequence.tool_offset_m, 0.015);
     /// ```
     #[must_use]
     pub fn with_fingers(mut self, fingers: &ParallelGripper) -> Self {
         self.gripper.max_opening_m = fingers.open_width();
         self.gripper.pad_half_width_m = 0.5 * fingers.params().finger_width;
+        self.sequence.tool_offset_m =
+            self.gripper.pad_half_length_m - fingers.params().contact_depth;
         self
     }
 }

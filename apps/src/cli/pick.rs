@@ -531,7 +531,7 @@ pub fn run(args: Args) -> Result<(), AppError> {
     let mut setup = setup(&args, table_z)?;
     let inputs_ms = t0.elapsed().as_secs_f64() * 1e3;
 
-    let (grasps, grasps_source, depth) = match &args.grasps {
+    let (grasps, grasps_source) = match &args.grasps {
         Some(p) => {
             let text = read(p, "grasps file")?;
             let bad = |reason| AppError::BadInput(format!("grasps {}: {reason}", p.display()));
@@ -540,8 +540,7 @@ pub fn run(args: Args) -> Result<(), AppError> {
             if let Some(f) = &fingers {
                 setup = setup.with_fingers(f);
             }
-            let depth = fingers.map_or(0.0, |g| g.params().contact_depth);
-            (GraspSource::Given(g), "file", depth)
+            (GraspSource::Given(g), "file")
         }
         None => {
             let (cfg, _) = config(
@@ -551,19 +550,17 @@ pub fn run(args: Args) -> Result<(), AppError> {
                 args.metric,
                 grasp_planner::BoundDefaults::Physical,
             )?;
-            let depth = cfg.gripper.params().contact_depth;
             setup = setup.with_fingers(&cfg.gripper);
             let source = GraspSource::Plan {
                 config: Box::new(cfg),
                 reach_check: !args.no_reach_check,
             };
-            (source, "planned", depth)
+            (source, "planned")
         }
     };
-    // E, the pads' centre, sits this far behind G: the fingertips reach `depth` past it.
-    setup.sequence.tool_offset_m = args
-        .tool_offset
-        .unwrap_or(grasp_planner::PAD_CENTRE_DEPTH - depth);
+    if let Some(t) = args.tool_offset {
+        setup.sequence.tool_offset_m = t;
+    }
     let plan_cfg = match &grasps {
         GraspSource::Plan { config, .. } => Some(config.as_ref()),
         GraspSource::Given(_) => None,
