@@ -5,10 +5,12 @@ use gripper_collision::{
 };
 use mesh_sampling::CandidateGrasp;
 
-use crate::{CollisionCheck, PlanConfig, PlanError, Roll};
+use crate::{CollisionCheck, PAD_TIP_REACH, PlanConfig, PlanError, Roll};
 
 /// The collision checks of the config, with the table at `table_z` (z in O, m) for the swept
-/// and approach checks, raised by [`PlanConfig::table_clearance`].
+/// and approach checks, raised by [`PlanConfig::table_clearance`]. The approach check lets
+/// fingers that reach past the contacts stop short of them where the table is in the way, to
+/// [`PAD_TIP_REACH`] past them ([`Checks::with_table_backoff`]).
 ///
 /// # Errors
 /// [`PlanError::Table`] or [`PlanError::Orientations`] when gripper-collision refuses them.
@@ -22,8 +24,14 @@ pub fn checks<'a>(
         CollisionCheck::Swept => Checks::swept(object)
             .with_table(TablePlane::Height(table_z + cfg.table_clearance))
             .map_err(PlanError::Table)?,
+        // Fingers that reach past the contacts stop short of them where the table is in the
+        // way, down to the fingertip's own reach.
         CollisionCheck::Approach => Checks::approach(object)
             .with_table(TablePlane::Height(table_z + cfg.table_clearance))
+            .and_then(|c| {
+                let depth = cfg.gripper.params().contact_depth;
+                c.with_table_backoff((depth - PAD_TIP_REACH).max(0.0))
+            })
             .map_err(PlanError::Table)?,
     };
     base.with_orientations(cfg.orientations)

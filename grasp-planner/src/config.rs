@@ -3,7 +3,7 @@
 use grasp_metrics::{Metric, RobustParams};
 use gripper_collision::{GripperParams, ParallelGripper};
 
-use crate::{PoseNoise, TABLE_CLEARANCE, min_height_for};
+use crate::{PoseNoise, TABLE_CLEARANCE};
 
 /// Where the N sample points of the pair sampler come from.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -184,6 +184,11 @@ pub struct PfcRanking {
     /// Only candidates that can make the top are rescored this way (an upper bound ranks the
     /// rest), so it costs a few collision checks per returned grasp, not per candidate.
     pub reaching: bool,
+    /// The least probability of force closure of a returned grasp, in [0, 1]. Default 0.1 (5
+    /// of 50 samples): a grasp that holds in fewer of its perturbed poses is one the model
+    /// expects to fail, and an object with no better one gets no plan
+    /// ([`crate::NoGraspReason::Unlikely`]) rather than grasps that do not hold.
+    pub min_probability: f64,
 }
 
 impl Default for PfcRanking {
@@ -197,6 +202,7 @@ impl Default for PfcRanking {
             noise: PoseNoise::default(),
             samples: 50,
             reaching: true,
+            min_probability: 0.1,
         }
     }
 }
@@ -205,6 +211,14 @@ impl Default for PfcRanking {
 /// simulated Baxter's fingers, where Baxter's endpoint frame sits. The physical profile puts
 /// the contacts there ([`GripperParams::contact_depth`]).
 pub const PAD_CENTRE_DEPTH: f64 = 0.015;
+
+/// How far past the contacts the fingertips reach at least where the table stops them short of
+/// [`PAD_CENTRE_DEPTH`] (m): the 3.5 mm of Baxter's half-round fingertip, past the flat pad's
+/// end (the finger's 0.075 m collision box and its tip at 0.0785 m,
+/// [`GripperParams::finger_length`]). The physical profile's approach check backs a grasp off
+/// from the table by up to `PAD_CENTRE_DEPTH - PAD_TIP_REACH`, so that a low object is held by
+/// the pads' tip end.
+pub const PAD_TIP_REACH: f64 = 0.0035;
 
 /// Clearance the physical profile keeps between the object and each open finger (m): twice
 /// [`PoseNoise`]'s default 3 mm position error, so a pose error of two standard deviations
@@ -321,10 +335,12 @@ impl PlanConfig {
     /// The physical profile: grasps seen from the gripper, ranked by how likely they hold.
     /// Antipodal candidates with a [`ANTIPODAL_MARGIN`] cone margin, the pads' centre on the
     /// contacts ([`PAD_CENTRE_DEPTH`]), widths from [`CLOSING_MARGIN`] above the closed gap to
-    /// [`OPENING_CLEARANCE`] per side below the fully open gap, the table height from the
-    /// fingers ([`min_height_for`] with [`TABLE_CLEARANCE`]), the object where it comes to rest
-    /// ([`Placement::Rest`]), the open gripper's approach as the collision check
-    /// ([`CollisionCheck::Approach`]; the jaws stop where [`crate::close_jaws`] says), and
+    /// [`OPENING_CLEARANCE`] per side below the fully open gap, contacts at least
+    /// [`TABLE_CLEARANCE`] plus the lower of [`PAD_TIP_REACH`] and half a finger's width above
+    /// the table, the object where it comes to rest ([`Placement::Rest`]), the open gripper's
+    /// approach as the collision check ([`CollisionCheck::Approach`], backing the fingers off
+    /// from the table to [`PAD_TIP_REACH`] past the contacts; the jaws stop where
+    /// [`crate::close_jaws`] says), and
     /// [`Ranking::Pfc`] with its defaults. Everything else is [`PlanConfig::course`]'s (its `metric` is kept for
     /// reports but does not rank).
     ///
@@ -382,7 +398,9 @@ impl PlanConfig {
             antipodal_margin_rad: ANTIPODAL_MARGIN,
             min_width,
             max_width,
-            min_height: min_height_for(&gripper, TABLE_CLEARANCE),
+            // The approach check backs the fingers off from the table to PAD_TIP_REACH past
+            // the contacts: from above a contact needs that much height, level half a finger.
+            min_height: PAD_TIP_REACH.min(p.finger_width / 2.0) + TABLE_CLEARANCE,
             table_clearance: TABLE_CLEARANCE,
             gripper,
             ..course

@@ -79,8 +79,8 @@ pub use compare::{
 };
 pub use config::{
     ANTIPODAL_MARGIN, CLOSING_MARGIN, CheckDepth, CollisionCheck, OPENING_CLEARANCE,
-    PAD_CENTRE_DEPTH, PfcRanking, Placement, PlanConfig, PointSource, Ranking, RhoChoice, Sampler,
-    robust_force_closure,
+    PAD_CENTRE_DEPTH, PAD_TIP_REACH, PfcRanking, Placement, PlanConfig, PointSource, Ranking,
+    RhoChoice, Sampler, robust_force_closure,
 };
 pub use error::PlanError;
 pub use evaluate::{MetricScore, PairScores, ProjectedPair, all_metrics, project_pair, score_pair};

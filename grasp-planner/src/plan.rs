@@ -345,13 +345,17 @@ fn plan_placed(
                     }
                     let settled =
                         !pfc_ranking.is_some_and(|(r, _)| r.reaching) || pfc_roll.is_none();
+                    // Below the floor: the jaws-only pfc bounds the reaching one from above.
+                    let unlikely = pfc_roll.is_some()
+                        && pfc_ranking.is_some_and(|(r, _)| score < r.min_probability);
+                    counts.unlikely += usize::from(unlikely);
                     pool.push(Scored {
                         candidate: c,
                         score,
                         round,
                         pfc_roll,
                         settled,
-                        feasible,
+                        feasible: if unlikely { Some(None) } else { feasible },
                     })
                 }
                 Err(e) => {
@@ -373,7 +377,7 @@ fn plan_placed(
             {
                 let object = geometry(&mut object, build)?;
                 let checks = checks(object, cfg, table_z)?;
-                settle_top(&mut pool, cfg.top, |s| {
+                counts.unlikely += settle_top(&mut pool, cfg.top, r.min_probability, |s| {
                     let Some(roll) = s.pfc_roll else {
                         return Ok(s.score);
                     };
@@ -583,12 +587,15 @@ fn geometry(
 /// the top `n` are all settled. An unsettled score (the jaws-only pfc) bounds the settled one
 /// (the pfc with the approach checked, under the same draws) from above, so no candidate
 /// left unsettled could rank above the settled top `n`: they are the top `n` of the settled
-/// scores, at the cost of settling only the candidates that get near the top.
+/// scores, at the cost of settling only the candidates that get near the top. A settled score
+/// below `floor` rejects its candidate; returns how many it rejected.
 fn settle_top(
     pool: &mut [Scored],
     n: usize,
+    floor: f64,
     settle: impl Fn(&Scored) -> Result<f64, PlanError> + Sync,
-) -> Result<(), PlanError> {
+) -> Result<usize, PlanError> {
+    let mut unlikely = 0;
     loop {
         let stale: Vec<usize> = ranked(pool, true, not_rejected)
             .into_iter()
@@ -596,13 +603,17 @@ fn settle_top(
             .filter(|&i| !pool[i].settled)
             .collect();
         if stale.is_empty() {
-            return Ok(());
+            return Ok(unlikely);
         }
         let scores: Vec<Result<f64, PlanError>> =
             stale.par_iter().map(|&i| settle(&pool[i])).collect();
         for (i, s) in stale.into_iter().zip(scores) {
             pool[i].score = s?;
             pool[i].settled = true;
+            if pool[i].score < floor {
+                pool[i].feasible = Some(None);
+                unlikely += 1;
+            }
         }
     }
 }
@@ -651,6 +662,13 @@ pub(crate) fn validate(cfg: &PlanConfig) -> Result<(), PlanError> {
     if let Ranking::Pfc(r) = &cfg.ranking {
         if r.samples == 0 {
             return bad("ranking.samples", ">= 1", "0".into());
+        }
+        if !(0.0..=1.0).contains(&r.min_probability) {
+            return bad(
+                "ranking.min_probability",
+                "in [0, 1]",
+                r.min_probability.to_string(),
+            );
         }
         hold_model(cfg, r, nalgebra::Point3::origin()).validate()?;
         PoseNoise::validate(&r.noise)?;

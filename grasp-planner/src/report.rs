@@ -34,6 +34,14 @@ pub enum NoGraspReason {
         /// Grasps the reach check tried.
         reach_checked: usize,
     },
+    /// Every collision-free grasp of a pfc-ranked run holds with a probability below
+    /// [`crate::PfcRanking::min_probability`].
+    Unlikely {
+        /// The floor.
+        min_probability: f64,
+        /// Collision-free grasps below it.
+        unlikely: usize,
+    },
     /// Every collision-checked grasp collides at every roll.
     AllCollide {
         /// Grasps collision-checked.
@@ -101,6 +109,11 @@ impl PlanResult {
         } else if c.reach_checked > 0 && c.reach_rejected == c.reach_checked {
             NoGraspReason::Unreachable {
                 reach_checked: c.reach_checked,
+            }
+        } else if let (true, crate::Ranking::Pfc(r)) = (c.unlikely > 0, &cfg.ranking) {
+            NoGraspReason::Unlikely {
+                min_probability: r.min_probability,
+                unlikely: c.unlikely,
             }
         } else if c.collision_checked > 0 && c.collision_rejected == c.collision_checked {
             NoGraspReason::AllCollide {

@@ -123,6 +123,9 @@ pub struct PlanCounts {
     pub reach_rejected: usize,
     /// Grasps left unchecked (and so not returned) once the reach check's budget was used up.
     pub reach_unchecked: usize,
+    /// Collision-free grasps of a pfc-ranked run whose probability of force closure is below
+    /// [`crate::PfcRanking::min_probability`] (not returned).
+    pub unlikely: usize,
     /// Rounds run.
     pub rounds: usize,
 }

@@ -289,6 +289,125 @@ fn the_height_filter_and_gripper_come_from_the_fingers() {
     ));
 }
 
+/// A 3 x 3 x 1.4 cm tile: pads centred on contacts at its mid-height would put the fingertips
+/// 8 mm into the table from above. The physical profile's approach check backs the gripper off
+/// until the tips clear the table by `table_clearance`, at least [`PAD_TIP_REACH`] past the
+/// contacts, so the tile is held from above by the pads' tip end.
+#[test]
+fn a_low_tile_is_grasped_from_above_by_the_pads_tip_end() {
+    let tile = MeshSurface::from_raw(
+        shapes::cuboid(Vector3::new(0.03, 0.03, 0.014)).unwrap(),
+        &RepairOptions::default(),
+    )
+    .unwrap();
+    let cfg = PlanConfig {
+        placement: Placement::AsModelled,
+        ..PlanConfig::physical()
+    };
+    assert!((cfg.min_height - (PAD_TIP_REACH + TABLE_CLEARANCE)).abs() < 1e-12);
+    let r = plan(&tile, &cfg, &NoProgress).unwrap();
+    assert_eq!(r.grasps.len(), cfg.top);
+    let depth = cfg.gripper.params().contact_depth;
+    let floor = r.table_z + cfg.table_clearance;
+    let mut backed_off = 0;
+    for g in &r.grasps {
+        let z_O = g.X_OG.rotation * Vector3::z();
+        let [a, b] = g.candidate.contacts.map(|c| c.p_OS.coords);
+        let mid = (a + b) / 2.0;
+        // The contacts lie this far ahead of G along the approach: the back-off.
+        let ahead = (mid - g.X_OG.translation.vector).dot(&z_O);
+        assert!(
+            (-1e-9..=depth - PAD_TIP_REACH + 1e-9).contains(&ahead),
+            "{ahead}"
+        );
+        if ahead > 1e-9 {
+            backed_off += 1;
+            assert!(z_O.z < -0.9, "only an approach from above is lifted: {z_O}");
+            // Stopped where the open fingers' lowest corner meets the floor.
+            let p = cfg.gripper.params();
+            let half = Vector3::new(p.finger_width, p.finger_thickness, p.finger_length) / 2.0;
+            let lowest = [-1.0, 1.0]
+                .map(|side| {
+                    let y = side * (cfg.gripper.open_width() + p.finger_thickness) / 2.0;
+                    let c = g.X_OG * nalgebra::Point3::new(0.0, y, depth - half.z);
+                    let r = g.X_OG.rotation.to_rotation_matrix();
+                    c.z - (0..3).map(|j| r[(2, j)].abs() * half[j]).sum::<f64>()
+                })
+                .into_iter()
+                .fold(f64::INFINITY, f64::min);
+            assert!(
+                (lowest - floor).abs() < 1e-6,
+                "lowest corner {lowest}, floor {floor}"
+            );
+        }
+    }
+    assert!(backed_off >= 1, "{:?}", r.grasps);
+}
+
+/// Grasps below the pfc floor are not returned; a floor above every candidate's pfc refuses
+/// the object and says why.
+#[test]
+fn the_pfc_floor_refuses_grasps_not_expected_to_hold() {
+    let tile = MeshSurface::from_raw(
+        shapes::cuboid(Vector3::new(0.03, 0.03, 0.014)).unwrap(),
+        &RepairOptions::default(),
+    )
+    .unwrap();
+    let base = PlanConfig {
+        placement: Placement::AsModelled,
+        max_rounds: 1,
+        ..PlanConfig::physical()
+    };
+    let Ranking::Pfc(r) = base.ranking else {
+        panic!("the physical profile ranks by pfc")
+    };
+    assert_eq!(r.min_probability, 0.1);
+    let floor = |f: f64| PlanConfig {
+        ranking: Ranking::Pfc(PfcRanking {
+            min_probability: f,
+            ..r
+        }),
+        ..base.clone()
+    };
+    let all = plan(&tile, &floor(0.0), &NoProgress).unwrap();
+    assert_eq!(all.counts.unlikely, 0);
+    let best = all.grasps[0].score;
+    assert!(best > 0.1, "{best}");
+    // At the best: only grasps as likely come back, the rest of the pool is below the floor.
+    let some = plan(&tile, &floor(best), &NoProgress).unwrap();
+    assert!(!some.grasps.is_empty() && some.grasps.iter().all(|g| g.score >= best));
+    assert!(some.counts.unlikely > 0);
+    assert_eq!(some.no_grasp_reason(&floor(best), &tile), None);
+    // Above the best: none, for that reason.
+    let above = (best + 1e-9).min(1.0);
+    let cfg = floor(above);
+    let none = plan(&tile, &cfg, &NoProgress).unwrap();
+    if best < 1.0 {
+        assert!(none.grasps.is_empty());
+        assert_eq!(
+            none.no_grasp_reason(&cfg, &tile),
+            Some(NoGraspReason::Unlikely {
+                min_probability: above,
+                unlikely: none.counts.unlikely
+            })
+        );
+        assert!(none.counts.unlikely >= all.grasps.len());
+    }
+    for bad in [-0.1, 1.5, f64::NAN] {
+        let e = plan(&tile, &floor(bad), &NoProgress).unwrap_err();
+        assert!(
+            matches!(
+                e,
+                PlanError::Invalid {
+                    field: "ranking.min_probability",
+                    ..
+                }
+            ),
+            "{e:?}"
+        );
+    }
+}
+
 proptest! {
     #![proptest_config(ProptestConfig { cases: 6, ..ProptestConfig::default() })]
 

@@ -31,9 +31,15 @@ fn the_profile_follows_the_fingers() {
     assert_eq!(cfg.max_width, baxter.open_width() - 2.0 * OPENING_CLEARANCE);
     // Opening the jaws is the gripper's, not the profile's: it still opens fully.
     assert_eq!(cfg.gripper.open_width(), baxter.open_width());
-    // The fingertips reach 1.5 cm past the contacts, so a level approach needs only half a
-    // finger's width of height: 5 mm, plus the 5 mm table clearance.
-    assert!((cfg.min_height - 0.010).abs() < 1e-15, "{}", cfg.min_height);
+    // The fingertips reach 1.5 cm past the contacts, or as little as the rounded tip's 3.5 mm
+    // where the approach check backs them off from the table: from above a contact needs
+    // 3.5 mm of height (level, half a finger's width: 5 mm), plus the 5 mm table clearance.
+    assert!(
+        (cfg.min_height - 0.0085).abs() < 1e-15,
+        "{}",
+        cfg.min_height
+    );
+    assert_eq!(grasp_planner::PAD_TIP_REACH, 0.0035);
     // Fingers whose stroke leaves nothing between the margins are refused, not clamped.
     let short = ParallelGripper::new(gripper_collision::GripperParams {
         stroke: 0.012,

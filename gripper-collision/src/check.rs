@@ -69,6 +69,7 @@ pub struct Checks<'a> {
     orientations: usize,
     pre_grasp_distance: f64,
     segment_length: f64,
+    table_backoff: f64,
 }
 
 /// Default number of roll angles about the grasp axis (orientations; the course's n = 100).
@@ -88,6 +89,7 @@ impl<'a> Checks<'a> {
             orientations: DEFAULT_ORIENTATIONS,
             pre_grasp_distance: DEFAULT_PRE_GRASP_DISTANCE,
             segment_length: DEFAULT_PRE_GRASP_DISTANCE,
+            table_backoff: 0.0,
         }
     }
 
@@ -192,6 +194,34 @@ impl<'a> Checks<'a> {
         })
     }
 
+    /// Let the gripper stop short of the grasp frame by up to `max` (m, along -z of G) where
+    /// the table is in the way: at a roll whose open gripper would reach below the table, the
+    /// grasp frame is backed off along its approach as little as keeps it on the table, if that
+    /// is at most `max`, and checked there ([`check_rolls`], [`first_feasible`] report that
+    /// frame). For fingers that reach past the contacts (`contact_depth > 0`), at most their
+    /// depth: a low object is then held by the pads' tip end. Default 0 (the frame as given).
+    /// [`pose_collides`] checks the pose it is given.
+    ///
+    /// # Errors
+    /// [`GripperCollisionError::NegativeLength`] unless finite and >= 0.
+    pub fn with_table_backoff(self, max: f64) -> Result<Self, GripperCollisionError> {
+        if !(max.is_finite() && max >= 0.0) {
+            return Err(GripperCollisionError::NegativeLength {
+                name: "table_backoff",
+                value: max,
+            });
+        }
+        Ok(Self {
+            table_backoff: max,
+            ..self
+        })
+    }
+
+    /// The longest back-off from the table (m, [`Checks::with_table_backoff`]).
+    pub fn table_backoff(&self) -> f64 {
+        self.table_backoff
+    }
+
     /// Use another collision model (keeping every other setting).
     pub fn with_method(self, method: Method) -> Self {
         Self { method, ..self }
@@ -293,6 +323,46 @@ impl<'a> Prepared<'a> {
             exhaustive,
             hints: Default::default(),
         }
+    }
+
+    /// `X_OG` backed off along -z of G as little as keeps the gripper's lowest point on the
+    /// table, if that is within [`Checks::table_backoff`]; `X_OG` itself when it already clears
+    /// the table, has no table, or cannot be lifted enough by backing off (an approach that
+    /// does not point down).
+    fn backed_off(&self, X_OG: &Isometry3<f64>) -> Isometry3<f64> {
+        let max = self.checks.table_backoff;
+        let Some(h) = self.table_height.filter(|_| max > 0.0) else {
+            return *X_OG;
+        };
+        let up = self.checks.up_O.into_inner();
+        let R = X_OG.rotation.to_rotation_matrix();
+        let lowest = |b: &BoxPart| {
+            let c = X_OG * b.centre_G;
+            let e = b.shape.half_extents;
+            up.dot(&c.coords)
+                - (0..3)
+                    .map(|i| up.dot(&R.matrix().column(i)).abs() * e[i])
+                    .sum::<f64>()
+        };
+        let closed = matches!(self.checks.method, Method::Swept);
+        let low = self
+            .open
+            .iter()
+            .chain(self.closed.iter().filter(|_| closed))
+            .map(lowest)
+            .fold(f64::INFINITY, f64::min);
+        let need = h - low;
+        // Raised per metre backed off along -z of G.
+        let lift = -up.dot(&R.matrix().column(2));
+        if need <= 0.0 || lift <= 1e-9 {
+            return *X_OG;
+        }
+        // A hair above the table, so that the table test's tolerance never decides.
+        let s = need / lift + 1e-7;
+        if s > max {
+            return *X_OG;
+        }
+        X_OG * nalgebra::Translation3::new(0.0, 0.0, -s)
     }
 
     /// Runs every check at one roll; `sink` gets each collision and returns `true` to stop.
@@ -515,7 +585,7 @@ pub fn check_roll(
 }
 
 fn roll_report(prepared: &Prepared<'_>, grasp: &ContactPair, theta: f64) -> RollReport {
-    let X_OG = grasp.frame_O(theta, &prepared.checks.up_O);
+    let X_OG = prepared.backed_off(&grasp.frame_O(theta, &prepared.checks.up_O));
     let mut collisions = Vec::new();
     prepared.roll(&X_OG, &mut |c| {
         collisions.push(c);
@@ -581,7 +651,7 @@ pub fn first_feasible(
     }
     let prepared = Prepared::new(grasp.width(), gripper, checks, false);
     roll_angles(checks.orientations).find_map(|theta| {
-        let X_OG = grasp.frame_O(theta, &checks.up_O);
+        let X_OG = prepared.backed_off(&grasp.frame_O(theta, &checks.up_O));
         let hit = prepared.roll(&X_OG, &mut |_| true);
         (!hit).then_some((theta, X_OG))
     })
@@ -590,8 +660,9 @@ pub fn first_feasible(
 /// Whether the open fingers meet the object at every roll, found without trying the rolls: the
 /// roll turns G about its closing axis, and each open finger's box holds the piece of that axis
 /// across the finger's thickness when the contacts' level lies within the finger's length
-/// (`0 < contact_depth < finger_length`). A surface crossing either piece is then inside a
-/// finger at every roll, which the approach sweep of the swept and approach checks ends in.
+/// (`0 < contact_depth - table_backoff`, `contact_depth < finger_length`: however far a roll
+/// backs off from the table). A surface crossing either piece is then inside a finger at every
+/// roll, which the approach sweep of the swept and approach checks ends in.
 /// On the course pawn it settles a quarter of the physical profile's colliding candidates with
 /// two rays instead of 100 rolls' sweeps.
 fn open_fingers_always_hit(
@@ -601,7 +672,7 @@ fn open_fingers_always_hit(
 ) -> bool {
     let p = gripper.params();
     let applies = matches!(checks.method, Method::Swept | Method::Approach)
-        && p.contact_depth > 0.0
+        && p.contact_depth > checks.table_backoff
         && p.contact_depth < p.finger_length;
     if !applies {
         return false;

@@ -113,15 +113,36 @@ proptest! {
             Point3::new(c.x + ox + 0.004, c.y + 0.036, c.z + 0.01),
         ));
         let object = mesh.object();
-        for method in [Method::Swept, Method::Approach] {
-            let checks = Checks::swept(&object).with_method(method).with_orientations(ROLLS).unwrap();
+        // Also where the table backs the fingers off, up to 3.5 mm past the contacts.
+        for (method, backoff) in [
+            (Method::Swept, 0.0),
+            (Method::Approach, 0.0),
+            (Method::Approach, 0.0115),
+        ] {
+            let checks = Checks::swept(&object)
+                .with_method(method)
+                .with_orientations(ROLLS)
+                .unwrap()
+                .with_table_backoff(backoff)
+                .unwrap();
             let report = check_rolls(&s.grasp, &gripper, &checks);
             let want = report
                 .width_in_range
-                .then(|| report.first_feasible().map(|r| r.theta))
+                .then(|| report.first_feasible().map(|r| (r.theta, r.X_OG)))
                 .flatten();
-            let got = first_feasible(&s.grasp, &gripper, &checks).map(|(theta, _)| theta);
+            let got = first_feasible(&s.grasp, &gripper, &checks);
             prop_assert_eq!(got, want, "{:?}", method);
+            // A backed-off frame is the canonical one moved back along its approach, by at
+            // most the limit, and its pose is what pose_collides finds clear.
+            if let Some((theta, X_OG)) = got {
+                let canonical = s.grasp.frame_O(theta, &checks.up_O());
+                let back = canonical.inverse() * X_OG;
+                prop_assert!(back.rotation.angle() < 1e-12);
+                let t = back.translation.vector;
+                prop_assert!(t.x.abs() < 1e-12 && t.y.abs() < 1e-12);
+                prop_assert!(-t.z >= -1e-12 && -t.z <= backoff + 1e-12, "{t}");
+                prop_assert!(!pose_collides(&X_OG, gripper.open_width(), &gripper, &checks));
+            }
         }
     }
 

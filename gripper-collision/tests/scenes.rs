@@ -372,3 +372,65 @@ fn a_ridge_below_the_contact_refuses_the_closed_pose_but_not_the_approach() {
             .all(|c| c.stage == Stage::Approach)
     );
 }
+
+/// A 3 x 3 x 1.2 cm tile on the table z = 0, grasped across its width at mid-height, by fingers
+/// that reach 1.5 cm past the contacts (pads centred on them).
+fn low_tile() -> (MeshBuf, ContactPair, ParallelGripper) {
+    let tile = cuboid(
+        Point3::new(-0.015, -0.015, 0.0),
+        Point3::new(0.015, 0.015, 0.012),
+    );
+    let grasp = ContactPair::new(
+        Point3::new(0.0, -0.015, 0.006),
+        Point3::new(0.0, 0.015, 0.006),
+    )
+    .unwrap();
+    let gripper = ParallelGripper::new(gripper_collision::GripperParams {
+        contact_depth: 0.015,
+        ..gripper_collision::GripperParams::default()
+    })
+    .unwrap();
+    (tile, grasp, gripper)
+}
+
+#[test]
+fn fingers_that_reach_past_a_low_objects_contacts_back_off_from_the_table() {
+    let (mesh, grasp, gripper) = low_tile();
+    let object = mesh.object();
+    let approach = Checks::approach(&object);
+    assert_eq!(approach.table(), TablePlane::LowestPoint);
+    // From above the fingertips would end 9 mm below the table.
+    let top = check_roll(&grasp, &gripper, &approach, 0.0);
+    assert!(
+        top.collisions.iter().any(|c| c.obstacle == Obstacle::Table),
+        "{top:?}"
+    );
+    // Backing off by up to 1.15 cm: from above the tips stop on the table, 6 mm past the
+    // contacts, so G is 9 mm behind them.
+    let backoff = approach.with_table_backoff(0.0115).unwrap();
+    assert_eq!(backoff.table_backoff(), 0.0115);
+    let (theta, X_OG) = first_feasible(&grasp, &gripper, &backoff).unwrap();
+    assert_eq!(theta, 0.0);
+    let z_O = X_OG.rotation * Vector3::z();
+    assert!((z_O - Vector3::new(0.0, 0.0, -1.0)).norm() < 1e-12);
+    let back = X_OG.translation.vector - grasp.midpoint_O().coords;
+    assert!(
+        (back - Vector3::new(0.0, 0.0, 0.009)).norm() < 1e-6,
+        "{back}"
+    );
+    let report = check_rolls(&grasp, &gripper, &backoff);
+    let first = report.first_feasible().unwrap();
+    assert_eq!((first.theta, first.X_OG), (theta, X_OG));
+    // Tilted 90 degrees the approach is level: backing off lifts nothing, the frame stays.
+    let side = &report.rolls[25];
+    assert!(
+        (side.X_OG.translation.vector - grasp.midpoint_O().coords).norm() < 1e-15,
+        "{:?}",
+        side.X_OG
+    );
+    // Backing off 8 mm is not enough from above; a negative limit is refused.
+    let short = approach.with_table_backoff(0.008).unwrap();
+    assert!(!check_roll(&grasp, &gripper, &short, 0.0).is_feasible());
+    assert!(approach.with_table_backoff(-0.001).is_err());
+    assert!(approach.with_table_backoff(f64::NAN).is_err());
+}

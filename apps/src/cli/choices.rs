@@ -154,6 +154,7 @@ pub fn plan_error_message(e: &PlanError) -> String {
         "noise.rotation_rad" => "--rotation-sigma".to_string(),
         "noise.log_mu" => "--mu-sigma".to_string(),
         "ranking.samples" => "--pfc-samples".to_string(),
+        "ranking.min_probability" => "--min-pfc".to_string(),
         "hold.mass_kg" => "--mass".to_string(),
         "hold.mu" => "--mu".to_string(),
         _ => format!("--{}", field.replace('_', "-")),

@@ -136,6 +136,10 @@ pub struct PfcArgs {
     /// `physical`: perturbed gripper poses per candidate for the probability of force closure.
     #[arg(long, default_value_t = 50)]
     pub pfc_samples: usize,
+    /// `physical`: the least probability of force closure of a returned grasp (0-1); an
+    /// object with none this likely to hold is refused (exit 3).
+    #[arg(long, default_value_t = 0.1, allow_negative_numbers = true)]
+    pub min_pfc: f64,
 }
 
 /// `--profile`: how candidates are made and ranked.
@@ -404,6 +408,7 @@ pub fn config(
                 r.mass_kg = m.mass;
                 if let Some(a) = pfc {
                     r.samples = a.pfc_samples;
+                    r.min_probability = a.min_pfc;
                     r.noise = PoseNoise {
                         translation_m: a.pose_sigma,
                         rotation_rad: a.rotation_sigma,
@@ -475,6 +480,12 @@ pub fn no_grasp_hint(
         ),
         Some(NoGraspReason::Unreachable { reach_checked }) => format!(
             "the arm can execute none of the {reach_checked} collision-free grasps it tried: move the object nearer the arm or use the other --arm"
+        ),
+        Some(NoGraspReason::Unlikely {
+            min_probability,
+            unlikely,
+        }) => format!(
+            "each of the {unlikely} collision-free grasps holds with a probability of force closure below --min-pfc {min_probability} under the pose and friction noise: none is expected to hold; --min-pfc 0 returns them anyway"
         ),
         Some(NoGraspReason::AllCollide {
             collision_checked,
@@ -662,7 +673,7 @@ pub fn run(args: Args) -> Result<(), AppError> {
     args.output.summary(&summary(&args, &json));
     if result.grasps.is_empty() {
         return Err(AppError::NoFeasible(format!(
-            "no collision-free grasp on {}: {message}; {}",
+            "no feasible grasp on {}: {message}; {}",
             args.model.mesh.display(),
             no_grasp_hint(&result, &cfg, &mesh)
         )));
