@@ -84,7 +84,7 @@ pub use grasps::{PickGrasp, from_plan};
 pub use motion::{
     GraspMotion, MotionOptions, MotionPlanner, Segment, default_overhead, pointing_down,
 };
-pub use pick::{GraspSource, PickOutcome, PickRun, PickSetup, pick, pick_on};
+pub use pick::{GraspSource, PickOutcome, PickRun, PickSetup, pick, pick_on, sim_gripper};
 pub use pose::{PoseError, pose_from_position_quaternion, rigid_from_row_major};
 pub use pose_source::{
     CubeInImage, HandCamera, KnownPose, LocatedObject, ObjectPoseSource, PoseOrigin, TfFrame,

@@ -70,11 +70,32 @@ impl PickSetup {
     /// ```
     #[must_use]
     pub fn with_fingers(mut self, fingers: &ParallelGripper) -> Self {
-        self.gripper.max_opening_m = fingers.open_width();
-        self.gripper.pad_half_width_m = 0.5 * fingers.params().finger_width;
+        self.gripper = sim_gripper(fingers);
         self.sequence.tool_offset_m =
             self.gripper.pad_half_length_m - fingers.params().contact_depth;
         self
+    }
+}
+
+/// The simulated gripper ([`GripperModel`]'s defaults otherwise) that carries `fingers`: it
+/// opens to their fully open gap, and its pads are as wide and its fingers as thick as theirs.
+/// A simulated robot given it reports positions that mean the widths a planner for `fingers`
+/// expects ([`PickSetup::with_fingers`]).
+///
+/// ```
+/// use baxter_pick::sim_gripper;
+/// use gripper_collision::ParallelGripper;
+/// let g = sim_gripper(&ParallelGripper::baxter());
+/// assert!((g.max_opening_m - 0.051_666).abs() < 1e-6);
+/// assert_eq!((g.pad_half_width_m, g.finger_thickness_m), (0.005, 0.0135));
+/// ```
+pub fn sim_gripper(fingers: &ParallelGripper) -> GripperModel {
+    let p = fingers.params();
+    GripperModel {
+        max_opening_m: fingers.open_width(),
+        pad_half_width_m: 0.5 * p.finger_width,
+        finger_thickness_m: p.finger_thickness,
+        ..GripperModel::default()
     }
 }
 

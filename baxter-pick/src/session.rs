@@ -312,8 +312,8 @@ mod tests {
             .with_fingers(&gripper_collision::ParallelGripper::baxter());
         let (mut sim, id) = sim_with_object("box", &mesh, X_BO, &setup, 1).unwrap();
         assert_eq!(
-            sim.config().gripper.max_opening_m,
-            setup.gripper.max_opening_m
+            sim.config().gripper,
+            crate::sim_gripper(&gripper_collision::ParallelGripper::baxter())
         );
         let grasps = GraspSource::Given(vec![g]);
         let r = pick_in_sim(&mut sim, id, &mesh, &X_BO, &setup, &grasps).unwrap();

@@ -13,8 +13,12 @@
 //!
 //! ```text
 //! ROS_MASTER_URI=http://127.0.0.1:11311 baxter-sim-node [--name /baxter_sim] [--rate 100] \
-//!     [--object-mesh box.obj --object-pose box_pose.json [--object-name box]] [--tf-rate 10]
+//!     [--object-mesh box.obj --object-pose box_pose.json [--object-name box]] [--tf-rate 10] \
+//!     [--fingers narrow|wide]
 //! ```
+//!
+//! Its grippers carry Baxter's narrow fingers (`--fingers wide`: the wide ones), as `pick`'s
+//! planner assumes by default, so that a reported position means the width `pick` expects.
 
 #![allow(non_snake_case)]
 
@@ -28,7 +32,7 @@ use mesh_sampling::{LoadOptions, MeshSurface, RepairOptions};
 // The pick's own pose parsing (baxter-grasp's) and scene (baxter-pick's), so the stand-in's
 // objects are exactly the ones `baxter-grasp pick` simulates.
 use baxter_grasp::inputs::{object_name, object_pose};
-use baxter_pick::{lowest_z_B, sim_object};
+use baxter_pick::{lowest_z_B, sim_gripper, sim_object};
 
 /// Command line of `baxter-sim-node`.
 #[derive(Debug, Parser)]
@@ -76,6 +80,19 @@ struct Cli {
     /// Seed of the objects' surface samples.
     #[arg(long, default_value_t = 0)]
     seed: u64,
+    /// Baxter's finger set on both grippers, as `baxter-grasp pick --fingers`: `narrow`
+    /// (contacts 0.01-0.04 m apart, open 5.17 cm) or `wide` (0.03-0.075 m).
+    #[arg(long, value_enum, default_value_t = Fingers::Narrow)]
+    fingers: Fingers,
+}
+
+/// `--fingers`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
+enum Fingers {
+    /// Contacts 0.01-0.04 m apart (the course).
+    Narrow,
+    /// Contacts 0.03-0.075 m apart.
+    Wide,
 }
 
 /// One object of the scene: its name, mesh and pose.
@@ -143,9 +160,16 @@ fn build_sim(cli: &Cli, objects: &[SceneObject]) -> Result<SimBaxter, String> {
         .table_z
         .unwrap_or(if lowest.is_finite() { lowest } else { -0.2 });
     // The node applies Baxter's wall-clock command timeout itself.
+    let (lo, hi) = match cli.fingers {
+        Fingers::Narrow => (0.01, 0.04),
+        Fingers::Wide => (0.03, 0.075),
+    };
+    let (fingers, _) =
+        grasp_planner::gripper_with(lo, hi, lo, hi).map_err(|e| format!("--fingers: {e}"))?;
     let config = SimConfig {
         command_timeout_s: None,
         table_top_z: table_z,
+        gripper: sim_gripper(&fingers),
         ..SimConfig::default()
     };
     let mut sim = SimBaxter::new(config).map_err(|e| e.to_string())?;
