@@ -334,26 +334,25 @@ impl<'a> Prepared<'a> {
         let Some(h) = self.table_height.filter(|_| max > 0.0) else {
             return *X_OG;
         };
-        let up = self.checks.up_O.into_inner();
-        let R = X_OG.rotation.to_rotation_matrix();
-        let lowest = |b: &BoxPart| {
-            let c = X_OG * b.centre_G;
-            let e = b.shape.half_extents;
-            up.dot(&c.coords)
-                - (0..3)
-                    .map(|i| up.dot(&R.matrix().column(i)).abs() * e[i])
-                    .sum::<f64>()
-        };
+        let pose = pose_to_glam(X_OG);
+        let axes = [
+            pose.rotation * Vector::X,
+            pose.rotation * Vector::Y,
+            pose.rotation * Vector::Z,
+        ];
         let closed = matches!(self.checks.method, Method::Swept);
         let low = self
             .open
             .iter()
             .chain(self.closed.iter().filter(|_| closed))
-            .map(lowest)
+            .map(|b| {
+                let centre = point_to_glam(&(X_OG * b.centre_G));
+                self.up.dot(self.lowest_corner(b, centre, &axes))
+            })
             .fold(f64::INFINITY, f64::min);
         let need = h - low;
         // Raised per metre backed off along -z of G.
-        let lift = -up.dot(&R.matrix().column(2));
+        let lift = -self.up.dot(axes[2]);
         if need <= 0.0 || lift <= 1e-9 {
             return *X_OG;
         }
@@ -517,6 +516,21 @@ impl<'a> Prepared<'a> {
         })
     }
 
+    /// The corner of box `b` centred at `centre` (frame O) with edges along `axes` that is
+    /// lowest along up.
+    fn lowest_corner(&self, b: &BoxPart, centre: Vector, axes: &[Vector; 3]) -> Vector {
+        let half = [
+            b.shape.half_extents.x,
+            b.shape.half_extents.y,
+            b.shape.half_extents.z,
+        ];
+        let mut corner = centre;
+        for (a, e) in axes.iter().zip(half) {
+            corner -= *a * (e * self.up.dot(*a).signum());
+        }
+        corner
+    }
+
     /// Whether a box translating by `motion` from centre `start` goes below the table.
     fn table_hit(
         &self,
@@ -530,16 +544,8 @@ impl<'a> Prepared<'a> {
         let Some(h) = self.table_height else {
             return false;
         };
-        let half = [
-            b.shape.half_extents.x,
-            b.shape.half_extents.y,
-            b.shape.half_extents.z,
-        ];
         // The lowest corner stays the lowest during a translation.
-        let mut corner = start;
-        for (a, e) in axes.iter().zip(half) {
-            corner -= *a * (e * self.up.dot(*a).signum());
-        }
+        let corner = self.lowest_corner(b, start, axes);
         let h0 = self.up.dot(corner);
         let h1 = h0 + self.up.dot(motion);
         match first_below(h0, h1, h) {
