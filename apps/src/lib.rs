@@ -14,6 +14,9 @@ mod pick;
 use clap::{Parser, Subcommand};
 use error::AppError;
 
+/// `--fingers`, the finger sets `plan` and `pick` model (also the ROS stand-in's).
+pub use cli::plan::Fingers;
+
 /// Plan, score, locate and pick two-finger grasps with a Baxter robot.
 #[derive(Debug, Parser)]
 #[command(

@@ -31,6 +31,7 @@ use mesh_sampling::{LoadOptions, MeshSurface, RepairOptions};
 
 // The pick's own pose parsing (baxter-grasp's) and scene (baxter-pick's), so the stand-in's
 // objects are exactly the ones `baxter-grasp pick` simulates.
+use baxter_grasp::Fingers;
 use baxter_grasp::inputs::{object_name, object_pose};
 use baxter_pick::{lowest_z_B, sim_gripper, sim_object};
 
@@ -84,15 +85,6 @@ struct Cli {
     /// (contacts 0.01-0.04 m apart, open 5.17 cm) or `wide` (0.03-0.075 m).
     #[arg(long, value_enum, default_value_t = Fingers::Narrow)]
     fingers: Fingers,
-}
-
-/// `--fingers`.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
-enum Fingers {
-    /// Contacts 0.01-0.04 m apart (the course).
-    Narrow,
-    /// Contacts 0.03-0.075 m apart.
-    Wide,
 }
 
 /// One object of the scene: its name, mesh and pose.
@@ -160,10 +152,7 @@ fn build_sim(cli: &Cli, objects: &[SceneObject]) -> Result<SimBaxter, String> {
         .table_z
         .unwrap_or(if lowest.is_finite() { lowest } else { -0.2 });
     // The node applies Baxter's wall-clock command timeout itself.
-    let (lo, hi) = match cli.fingers {
-        Fingers::Narrow => (0.01, 0.04),
-        Fingers::Wide => (0.03, 0.075),
-    };
+    let (lo, hi) = cli.fingers.range();
     let (fingers, _) =
         grasp_planner::gripper_with(lo, hi, lo, hi).map_err(|e| format!("--fingers: {e}"))?;
     let config = SimConfig {
