@@ -130,8 +130,9 @@ fn procedural_shapes_each_grasp_placed_or_explained() {
     assert!(n >= 4, "box: {n} of 5 placed");
 }
 
-#[test]
-fn course_objects_each_grasp_placed_or_explained() {
+/// The course pawn, nozzle and gearbox at (0.7, 0.3), each grasp picked alone with `extra`
+/// flags: each object places at least 4 of 5 (scratch files named after the object and `tag`).
+fn course_objects_place_4_of_5(extra: &[&str], tag: &str) {
     for (file, yaw) in [
         ("pawn.obj", std::f64::consts::FRAC_PI_2),
         ("nozzle.obj", 0.0),
@@ -140,10 +141,16 @@ fn course_objects_each_grasp_placed_or_explained() {
         let path = Path::new(FIXTURES).join("course").join(file);
         let mesh =
             MeshSurface::load(&path, &LoadOptions::new(), &RepairOptions::default()).unwrap();
-        let (pose, _) = pose_file(&mesh, 0.7, 0.3, yaw, &format!("{file}.pose.json"));
-        let n = each_grasp(&path, &pose, &["--points", "surface"], file);
-        assert!(n >= 4, "{file}: {n} of 5 placed");
+        let name = format!("{file}{tag}");
+        let (pose, _) = pose_file(&mesh, 0.7, 0.3, yaw, &format!("{name}.pose.json"));
+        let n = each_grasp(&path, &pose, extra, &name);
+        assert!(n >= 4, "{name}: {n} of 5 placed");
     }
+}
+
+#[test]
+fn course_objects_each_grasp_placed_or_explained() {
+    course_objects_place_4_of_5(&["--points", "surface"], "");
 }
 
 /// The physical profile's pads are centred on the contacts and reach 1.5 cm past them, so the
@@ -154,19 +161,7 @@ fn course_objects_each_grasp_placed_or_explained() {
 /// 5 (the pads reached its widening foot) and the gearbox 3.
 #[test]
 fn physical_profile_places_the_course_objects_with_each_grasp() {
-    for (file, yaw) in [
-        ("pawn.obj", std::f64::consts::FRAC_PI_2),
-        ("nozzle.obj", 0.0),
-        ("gearbox.obj", 0.0),
-    ] {
-        let path = Path::new(FIXTURES).join("course").join(file);
-        let mesh =
-            MeshSurface::load(&path, &LoadOptions::new(), &RepairOptions::default()).unwrap();
-        let name = format!("{file}_physical");
-        let (pose, _) = pose_file(&mesh, 0.7, 0.3, yaw, &format!("{name}.pose.json"));
-        let n = each_grasp(&path, &pose, &["--profile", "physical"], &name);
-        assert!(n >= 4, "{file}, physical profile: {n} of 5 placed");
-    }
+    course_objects_place_4_of_5(&["--profile", "physical"], "_physical");
 }
 
 /// The reach check is on by default, named in the plan message, and `--no-reach-check` gives

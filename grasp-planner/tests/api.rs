@@ -289,17 +289,22 @@ fn the_height_filter_and_gripper_come_from_the_fingers() {
     ));
 }
 
+/// A 3 x 3 x 1.4 cm tile, O at its centre.
+fn tile() -> MeshSurface {
+    MeshSurface::from_raw(
+        shapes::cuboid(Vector3::new(0.03, 0.03, 0.014)).unwrap(),
+        &RepairOptions::default(),
+    )
+    .unwrap()
+}
+
 /// A 3 x 3 x 1.4 cm tile: pads centred on contacts at its mid-height would put the fingertips
 /// 8 mm into the table from above. The physical profile's approach check backs the gripper off
 /// until the tips clear the table by `table_clearance`, at least [`PAD_TIP_REACH`] past the
 /// contacts, so the tile is held from above by the pads' tip end.
 #[test]
 fn a_low_tile_is_grasped_from_above_by_the_pads_tip_end() {
-    let tile = MeshSurface::from_raw(
-        shapes::cuboid(Vector3::new(0.03, 0.03, 0.014)).unwrap(),
-        &RepairOptions::default(),
-    )
-    .unwrap();
+    let tile = tile();
     let cfg = PlanConfig {
         placement: Placement::AsModelled,
         ..PlanConfig::physical()
@@ -348,11 +353,7 @@ fn a_low_tile_is_grasped_from_above_by_the_pads_tip_end() {
 /// the object and says why.
 #[test]
 fn the_pfc_floor_refuses_grasps_not_expected_to_hold() {
-    let tile = MeshSurface::from_raw(
-        shapes::cuboid(Vector3::new(0.03, 0.03, 0.014)).unwrap(),
-        &RepairOptions::default(),
-    )
-    .unwrap();
+    let tile = tile();
     let base = PlanConfig {
         placement: Placement::AsModelled,
         max_rounds: 1,
