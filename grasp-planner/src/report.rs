@@ -11,7 +11,10 @@ use crate::{PlanConfig, PlanResult, PlanStop};
 #[derive(Debug, Clone, PartialEq)]
 pub enum NoGraspReason {
     /// Nothing was scored and the width filter rejected at least as many draws as the height
-    /// filter: no two candidate contacts are `min_width..max_width` apart.
+    /// filter (for the antipodal sampler, with its rays that met nothing within `max_width`),
+    /// or the object's smallest extent is over ten times `max_width` (a file not in
+    /// metres: whatever else rejected the draws, their width is what is wrong): no two
+    /// candidate contacts are `min_width..max_width` apart.
     Width {
         /// [`PlanConfig::min_width`] (m).
         min_width: f64,
@@ -94,35 +97,45 @@ impl PlanResult {
             None => mesh.report().bounding_box,
         };
         let extent = b.max - b.min;
-        Some(if c.scored == 0 && r.width >= r.too_low {
-            NoGraspReason::Width {
-                min_width: cfg.min_width,
-                max_width: cfg.max_width,
-                extent,
-                likely_not_metres: extent.min() > 10.0 * cfg.max_width,
-            }
-        } else if c.scored == 0 {
-            NoGraspReason::TooLow {
-                min_height: cfg.min_height,
-                extent,
-            }
-        } else if c.reach_checked > 0 && c.reach_rejected == c.reach_checked {
-            NoGraspReason::Unreachable {
-                reach_checked: c.reach_checked,
-            }
-        } else if let (true, crate::Ranking::Pfc(r)) = (c.unlikely > 0, &cfg.ranking) {
-            NoGraspReason::Unlikely {
-                min_probability: r.min_probability,
-                unlikely: c.unlikely,
-            }
-        } else if c.collision_checked > 0 && c.collision_rejected == c.collision_checked {
-            NoGraspReason::AllCollide {
-                collision_checked: c.collision_checked,
-                orientations: cfg.orientations,
-            }
-        } else {
-            NoGraspReason::NoneFeasible { scored: c.scored }
-        })
+        let likely_not_metres = extent.min() > 10.0 * cfg.max_width;
+        // The antipodal sampler casts its ray no farther than `max_width`: a miss is an
+        // opposite contact too far away.
+        let too_wide = r.width
+            + match cfg.sampler {
+                crate::Sampler::Antipodal => r.missed,
+                crate::Sampler::Pairs => 0,
+            };
+        Some(
+            if c.scored == 0 && (too_wide >= r.too_low || likely_not_metres) {
+                NoGraspReason::Width {
+                    min_width: cfg.min_width,
+                    max_width: cfg.max_width,
+                    extent,
+                    likely_not_metres,
+                }
+            } else if c.scored == 0 {
+                NoGraspReason::TooLow {
+                    min_height: cfg.min_height,
+                    extent,
+                }
+            } else if c.reach_checked > 0 && c.reach_rejected == c.reach_checked {
+                NoGraspReason::Unreachable {
+                    reach_checked: c.reach_checked,
+                }
+            } else if let (true, crate::Ranking::Pfc(r)) = (c.unlikely > 0, &cfg.ranking) {
+                NoGraspReason::Unlikely {
+                    min_probability: r.min_probability,
+                    unlikely: c.unlikely,
+                }
+            } else if c.collision_checked > 0 && c.collision_rejected == c.collision_checked {
+                NoGraspReason::AllCollide {
+                    collision_checked: c.collision_checked,
+                    orientations: cfg.orientations,
+                }
+            } else {
+                NoGraspReason::NoneFeasible { scored: c.scored }
+            },
+        )
     }
 }
 
@@ -246,6 +259,19 @@ mod tests {
         );
         c.collision_rejected = 4;
         assert_eq!(reason(c), NoGraspReason::NoneFeasible { scored: 40 });
+        // The antipodal sampler's rays that find no opposite contact within max_width are
+        // too-wide draws; the pair sampler counts no misses.
+        let mut c = PlanCounts::default();
+        c.rejected.too_low = 10;
+        c.rejected.missed = 8;
+        c.rejected.width = 2;
+        let antipodal = PlanConfig::physical();
+        let r = empty(PlanStop::CandidatesExhausted, c.clone());
+        assert!(matches!(
+            r.no_grasp_reason(&antipodal, &mesh),
+            Some(NoGraspReason::Width { .. })
+        ));
+        assert!(matches!(reason(c), NoGraspReason::TooLow { .. }));
     }
 
     #[test]
@@ -255,13 +281,35 @@ mod tests {
         let cfg = PlanConfig::course(robust_force_closure());
         let mut c = PlanCounts::default();
         c.rejected.width = 1;
-        let r = empty(PlanStop::CandidatesExhausted, c);
+        let r = empty(PlanStop::CandidatesExhausted, c.clone());
         assert!(matches!(
             r.no_grasp_reason(&cfg, &mesh),
             Some(NoGraspReason::Width {
                 likely_not_metres: true,
                 ..
             })
+        ));
+        // The antipodal sampler drops too-wide rays before they are counted, so its run
+        // may count only the height filter's rejections: the units still decide.
+        c.rejected.width = 0;
+        c.rejected.too_low = 7;
+        let r = empty(PlanStop::CandidatesExhausted, c.clone());
+        assert!(matches!(
+            r.no_grasp_reason(&cfg, &mesh),
+            Some(NoGraspReason::Width {
+                likely_not_metres: true,
+                ..
+            })
+        ));
+        // In metres, the same counts are the height filter's.
+        let metres = MeshSurface::from_raw(
+            shapes::cylinder(0.016, 0.09, 48).unwrap(),
+            &RepairOptions::default(),
+        )
+        .unwrap();
+        assert!(matches!(
+            r.no_grasp_reason(&cfg, &metres),
+            Some(NoGraspReason::TooLow { .. })
         ));
     }
 }
