@@ -40,7 +40,7 @@ struct Cli {
 enum Command {
     /// Locate a coloured cube on the table from one camera image, in world coordinates.
     LocateCube(locate_cube::Args),
-    /// Plan two-finger grasps on a mesh: sample, score, rank and collision-check (the course planner).
+    /// Plan two-finger grasps on a mesh: sample, rank, collision-check (or `--profile course`).
     Plan(cli::plan::Args),
     /// Score given contact pairs on a mesh under every metric.
     Score(cli::score::Args),

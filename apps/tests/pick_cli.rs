@@ -119,14 +119,14 @@ fn procedural_shapes_each_grasp_placed_or_explained() {
     let cylinder = surface(shapes::cylinder(0.016, 0.09, 48).unwrap());
     let path = write_obj(&shapes::cylinder(0.016, 0.09, 48).unwrap(), "cylinder.obj");
     let (pose, _) = pose_file(&cylinder, 0.7, 0.3, 0.0, "cylinder_pose.json");
-    let n = each_grasp(&path, &pose, &["--points", "surface"], "cylinder");
+    let n = each_grasp(&path, &pose, &[], "cylinder");
     assert!(n >= 4, "cylinder: {n} of 5 placed");
 
     let boxy = shapes::cuboid(Vector3::new(0.03, 0.035, 0.08)).unwrap();
     let mesh = surface(boxy.clone());
     let path = write_obj(&boxy, "box.obj");
     let (pose, _) = pose_file(&mesh, 0.68, 0.25, 0.0, "box_pose.json");
-    let n = each_grasp(&path, &pose, &["--points", "surface"], "box");
+    let n = each_grasp(&path, &pose, &[], "box");
     assert!(n >= 4, "box: {n} of 5 placed");
 }
 
@@ -150,7 +150,7 @@ fn course_objects_place_4_of_5(extra: &[&str], tag: &str) {
 
 #[test]
 fn course_objects_each_grasp_placed_or_explained() {
-    course_objects_place_4_of_5(&["--points", "surface"], "");
+    course_objects_place_4_of_5(&["--profile", "course", "--points", "surface"], "_course");
 }
 
 /// The physical profile's pads are centred on the contacts and reach 1.5 cm past them, so the
@@ -161,7 +161,8 @@ fn course_objects_each_grasp_placed_or_explained() {
 /// 5 (the pads reached its widening foot) and the gearbox 3.
 #[test]
 fn physical_profile_places_the_course_objects_with_each_grasp() {
-    course_objects_place_4_of_5(&["--profile", "physical"], "_physical");
+    // The physical profile is pick's default.
+    course_objects_place_4_of_5(&[], "_physical");
 }
 
 /// The reach check is on by default, named in the plan message, and `--no-reach-check` gives
@@ -178,6 +179,8 @@ fn reach_check_is_the_default_and_can_be_turned_off() {
             s(&path),
             "--object-pose",
             s(&pose),
+            "--profile",
+            "course",
             "--points",
             "surface",
             "--each-grasp",
@@ -226,6 +229,8 @@ fn reach_check_is_the_default_and_can_be_turned_off() {
         "plan",
         "--mesh",
         s(&path),
+        "--profile",
+        "course",
         "--points",
         "surface",
         "--quiet",
@@ -330,7 +335,8 @@ fn unreachable_object_is_a_typed_error_and_nothing_moves() {
     let j = json(&out);
     assert!(j["waypoints"].as_array().unwrap().is_empty());
     assert!(j["gripper_events"].as_array().unwrap().is_empty());
-    // Nothing passes the reach check, so the course's grasps are reported with their reasons.
+    // Nothing passes the reach check, so the grasps planned without it are reported with
+    // their reasons.
     let msg = j["plan_message"].as_str().unwrap();
     assert!(msg.contains("none reachable"), "{msg}");
     let rejected = j["rejected_grasps"].as_array().unwrap();
@@ -484,16 +490,8 @@ fn camera_scene(target: Point3<f64>, cube_xy: [f64; 2], name: &str) -> (PathBuf,
 #[test]
 fn cube_located_in_an_image_is_picked_and_a_cube_out_of_view_is_named() {
     let cube = write_obj(&shapes::cuboid(Vector3::repeat(0.05)).unwrap(), "cube.obj");
-    let planner = [
-        "--sampler",
-        "antipodal",
-        "--min-width",
-        "0.03",
-        "--max-width",
-        "0.075",
-        "--pairs",
-        "200",
-    ];
+    // A 5 cm cube needs the wide fingers (the narrow ones open to 5.2 cm).
+    let planner = ["--fingers", "wide"];
     let (img, cam) = camera_scene(Point3::new(0.66, 0.22, TABLE_Z), [0.66, 0.22], "cube_view");
     let out = tmp("cube.json");
     let mut args = vec![

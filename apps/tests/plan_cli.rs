@@ -11,7 +11,7 @@ use gripper_collision::{
     Checks, ContactPair, Method, ObjectGeometry, ParallelGripper, TablePlane, check_roll,
 };
 use mesh_sampling::{LoadOptions, MeshSurface, RepairOptions, shapes};
-use nalgebra::{Matrix4, Point3, Vector3};
+use nalgebra::{Isometry3, Matrix4, Point3, Quaternion, Translation3, UnitQuaternion, Vector3};
 use serde_json::Value;
 
 mod common;
@@ -50,6 +50,21 @@ fn check_plan(mesh_path: &Path, scale: f64, json: &Value) -> usize {
         &RepairOptions::default(),
     )
     .unwrap();
+    // A plan for the object at rest (the physical profile) planned in the table frame T of
+    // that pose and returned its grasps in O: every check below is made in T.
+    let X_TO = match json["rest"]["R_TO_xyzw"].as_array() {
+        Some(q) => Isometry3::from_parts(
+            Translation3::identity(),
+            UnitQuaternion::from_quaternion(Quaternion::new(
+                f(&q[3]),
+                f(&q[0]),
+                f(&q[1]),
+                f(&q[2]),
+            )),
+        ),
+        None => Isometry3::identity(),
+    };
+    let mesh = mesh.transformed(&X_TO);
     let params = &json["params"];
     let (w_min, w_max) = (f(&params["min_width"]), f(&params["max_width"]));
     let n = params["orientations"].as_u64().unwrap() as usize;
@@ -75,7 +90,7 @@ fn check_plan(mesh_path: &Path, scale: f64, json: &Value) -> usize {
     let grasps = json["grasps"].as_array().unwrap();
     let mut last: Option<f64> = None;
     for (i, g) in grasps.iter().enumerate() {
-        let c = [p3(&g["contacts"][0]), p3(&g["contacts"][1])];
+        let c = [X_TO * p3(&g["contacts"][0]), X_TO * p3(&g["contacts"][1])];
         for (k, p) in c.iter().enumerate() {
             let d = mesh.project_point(p).unwrap().distance();
             assert!(d <= 1e-6, "grasp {i} contact {k} is {d} m off the surface");
@@ -84,7 +99,7 @@ fn check_plan(mesh_path: &Path, scale: f64, json: &Value) -> usize {
                 "grasp {i} contact {k} at z {} is below table {table} + {min_height}",
                 p.z
             );
-            let n_out: Vector3<f64> = p3(&g["normals"][k]).coords;
+            let n_out: Vector3<f64> = X_TO * p3(&g["normals"][k]).coords;
             assert!((n_out.norm() - 1.0).abs() < 1e-9);
             // Outward: a step along the normal leaves the solid.
             if mesh.is_closed() {
@@ -109,12 +124,14 @@ fn check_plan(mesh_path: &Path, scale: f64, json: &Value) -> usize {
         let report = if params["collision"] == "swept" {
             check_roll(&grasp, &gripper, &checks, theta)
         } else if params["collision"] == "approach" {
-            check_roll(
-                &grasp,
-                &gripper,
-                &checks.with_method(Method::Approach),
-                theta,
-            )
+            // Fingers that reach past the contacts stop short of them over the table, down to
+            // the fingertip's own reach.
+            let backoff = (gparams.contact_depth - grasp_planner::PAD_TIP_REACH).max(0.0);
+            let approach = checks
+                .with_method(Method::Approach)
+                .with_table_backoff(backoff)
+                .unwrap();
+            check_roll(&grasp, &gripper, &approach, theta)
         } else {
             let seg = Checks::segments(&object).with_orientations(n).unwrap();
             check_roll(&grasp, &gripper, &seg, theta)
@@ -124,7 +141,7 @@ fn check_plan(mesh_path: &Path, scale: f64, json: &Value) -> usize {
             "grasp {i} collides at roll {roll}: {:?}",
             report.collisions
         );
-        let X = Matrix4::from_fn(|r, col| f(&g["X_OG"][r][col]));
+        let X = X_TO.to_homogeneous() * Matrix4::from_fn(|r, col| f(&g["X_OG"][r][col]));
         assert!((X - report.X_OG.to_homogeneous()).norm() < 1e-12);
         let s = f(&g["score"]);
         let ns = f(&g["normalized_score"]);
@@ -145,9 +162,9 @@ fn check_plan(mesh_path: &Path, scale: f64, json: &Value) -> usize {
 }
 
 #[test]
-fn plan_pawn_fixture_with_defaults() {
+fn plan_pawn_fixture_with_the_course_profile() {
     let pawn = fixture("course/pawn.obj");
-    let (r, json) = plan_json(&pawn, &[]);
+    let (r, json) = plan_json(&pawn, &["--profile", "course"]);
     assert_eq!(r.code, 0, "{}", r.stderr);
     let n = check_plan(&pawn, 1.0, &json);
     // The swept check rejects ~95% of the pawn's candidate pairs; checking down the ranking
@@ -163,7 +180,7 @@ fn plan_pawn_fixture_with_defaults() {
     assert!((5..5 + 8).contains(&passed), "{c}");
 
     // The course's literal rule checks only the current top 5 per round and runs out of rounds.
-    let (r, course) = plan_json(&pawn, &["--check-depth", "top"]);
+    let (r, course) = plan_json(&pawn, &["--profile", "course", "--check-depth", "top"]);
     assert_eq!(r.code, 0, "{}", r.stderr);
     let m = check_plan(&pawn, 1.0, &course);
     let c = &course["counts"];
@@ -282,7 +299,9 @@ fn plan_procedural_shapes_with_every_sampler_and_metric() {
         ),
     ];
     for (mesh, extra) in cases {
-        let (r, json) = plan_json(mesh, extra);
+        // The course profile's samplers, point sources and metrics.
+        let extra = [&["--profile", "course"], extra].concat();
+        let (r, json) = plan_json(mesh, &extra);
         assert_eq!(r.code, 0, "{extra:?}: {}", r.stderr);
         let n = check_plan(mesh, 1.0, &json);
         assert!(n >= 1, "{extra:?}");
@@ -364,7 +383,11 @@ fn bad_files_and_flags_exit_2_naming_the_problem() {
             ],
             "--min-width",
         ),
-        (&["plan", "--mesh", p, "--samples", "1"], "--samples"),
+        // The pair sampler's point count (the course profile's).
+        (
+            &["plan", "--mesh", p, "--profile", "course", "--samples", "1"],
+            "--samples",
+        ),
         (
             &["plan", "--mesh", p, "--table-clearance", "-0.01"],
             "--table-clearance",
@@ -773,7 +796,8 @@ fn fewer_vertices_than_samples_uses_each_vertex_once_and_warns() {
         .len();
     assert!(vertices < 1000, "{vertices}");
     let pawn = write_obj(&raw, "pawn-few-vertices.obj");
-    let (r, json) = plan_json(&pawn, &[]);
+    // The course profile's pair sampler draws its points from the vertices.
+    let (r, json) = plan_json(&pawn, &["--profile", "course"]);
     assert_eq!(r.code, 0, "{}", r.stderr);
     assert_eq!(json["counts"]["sampled"], vertices);
     assert_eq!(json["params"]["samples"], 1000);
@@ -799,14 +823,30 @@ fn the_height_filter_comes_from_the_fingers_and_the_course_keeps_3_cm() {
         &shapes::cuboid(Vector3::new(0.04, 0.025, 0.024)).unwrap(),
         "low-block.obj",
     );
-    let (r, json) = plan_json(&block, &["--points", "surface"]);
+    // The physical profile (the default): the pads' tips reach 3.5 mm past the contacts, so
+    // a contact needs that above the 5 mm clearance.
+    let (r, json) = plan_json(&block, &[]);
+    assert_eq!(r.code, 0, "{}", r.stderr);
+    assert!((f(&json["params"]["min_height"]) - 0.0085).abs() < 1e-12);
+    assert!(check_plan(&block, 1.0, &json) >= 1);
+    let (r, json) = plan_json(&block, &["--profile", "course", "--points", "surface"]);
     assert_eq!(r.code, 0, "{}", r.stderr);
     // Fingertips at the contacts (contact depth 0): the height needed is the 5 mm clearance.
     assert_eq!(f(&json["params"]["min_height"]), 0.005);
     assert_eq!(f(&json["params"]["table_clearance"]), 0.005);
     assert!(check_plan(&block, 1.0, &json) >= 1);
     // The course's 3 cm: nothing qualifies, and the reason names the flag.
-    let (r, json) = plan_json(&block, &["--points", "surface", "--min-height", "0.03"]);
+    let (r, json) = plan_json(
+        &block,
+        &[
+            "--profile",
+            "course",
+            "--points",
+            "surface",
+            "--min-height",
+            "0.03",
+        ],
+    );
     r.assert_exit(3, &["--min-height 0.03 m", "lower --min-height"]);
     assert_eq!(json["grasps"].as_array().unwrap().len(), 0);
 }
@@ -817,8 +857,32 @@ fn the_wide_fingers_hold_a_5_cm_cube_across_its_faces() {
         &shapes::cuboid(Vector3::new(0.05, 0.05, 0.05)).unwrap(),
         "cube-5cm.obj",
     );
-    // The narrow fingers (0.01-0.04 m) can only pinch it across an edge.
-    let (r, json) = plan_json(&cube, &["--points", "surface"]);
+    // With the physical profile (the default) the narrow fingers do not hold it: no two
+    // faces are within their reach, and the reason says which fingers would.
+    let (r, json) = plan_json(&cube, &[]);
+    r.assert_exit(
+        3,
+        &[
+            "0.050 x 0.050 x 0.050 m",
+            "--fingers wide holds 0.03-0.075 m",
+        ],
+    );
+    assert_eq!(json["grasps"].as_array().unwrap().len(), 0);
+    // The wide fingers (3 cm closed, 7.5 cm open) hold it across two faces: widths from 2 mm
+    // above the closed gap to 6 mm per side inside the open one.
+    let (r, json) = plan_json(&cube, &["--fingers", "wide"]);
+    assert_eq!(r.code, 0, "{}", r.stderr);
+    assert!((f(&json["params"]["min_width"]) - 0.032).abs() < 1e-12);
+    assert!((f(&json["params"]["max_width"]) - 0.063).abs() < 1e-12);
+    for g in json["grasps"].as_array().unwrap() {
+        // On opposite faces: antiparallel normals, at least the 5 cm between them.
+        let (n0, n1) = (p3(&g["normals"][0]).coords, p3(&g["normals"][1]).coords);
+        assert!((n0 + n1).norm() < 1e-9, "{g}");
+        assert!(f(&g["width"]) >= 0.05 - 1e-9, "{g}");
+    }
+    assert!(check_plan(&cube, 1.0, &json) >= 1);
+    // The course's narrow fingers (0.01-0.04 m) can only pinch it across an edge.
+    let (r, json) = plan_json(&cube, &["--profile", "course", "--points", "surface"]);
     assert_eq!(r.code, 0, "{}", r.stderr);
     assert_eq!(json["params"]["fingers"], "narrow");
     let across_edges = |json: &Value| {
@@ -829,7 +893,17 @@ fn the_wide_fingers_hold_a_5_cm_cube_across_its_faces() {
             .all(|g| f(&g["width"]) < 0.05 - 1e-6)
     };
     assert!(across_edges(&json));
-    let (r, json) = plan_json(&cube, &["--points", "surface", "--fingers", "wide"]);
+    let (r, json) = plan_json(
+        &cube,
+        &[
+            "--profile",
+            "course",
+            "--points",
+            "surface",
+            "--fingers",
+            "wide",
+        ],
+    );
     assert_eq!(r.code, 0, "{}", r.stderr);
     assert_eq!(json["params"]["fingers"], "wide");
     assert_eq!(f(&json["params"]["min_width"]), 0.03);
@@ -842,7 +916,8 @@ fn the_wide_fingers_hold_a_5_cm_cube_across_its_faces() {
 #[test]
 fn the_physical_profile_centres_the_pads_and_ranks_by_pfc() {
     let gearbox = fixture("course/gearbox.obj");
-    let (r, json) = plan_json(&gearbox, &["--profile", "physical"]);
+    // The physical profile is plan's default.
+    let (r, json) = plan_json(&gearbox, &[]);
     assert_eq!(r.code, 0, "{}", r.stderr);
     let p = &json["params"];
     assert_eq!(

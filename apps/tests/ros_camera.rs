@@ -101,8 +101,9 @@ fn ros_cube_from_the_hand_camera_topic_is_located_in_base() {
             "-0.2",
             "--place-pose",
             s(&far),
-            "--points",
-            "surface",
+            // A 5 cm cube: the narrow fingers open to 5.2 cm.
+            "--fingers",
+            "wide",
         ])
         .args(BUSY_TIMEOUT_ARGS)
         .args(["--quiet", "--json", s(&out)])

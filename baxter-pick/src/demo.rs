@@ -15,7 +15,7 @@ use baxter_driver::{
 };
 use cube_vision::render::{self, Light, Noise, Scene, Solid, Table};
 use cube_vision::{Camera, ColorTarget, LocateConfig};
-use grasp_planner::{PlanConfig, PlanError, Sampler, gripper_for, robust_force_closure};
+use grasp_planner::{PlanConfig, PlanError, gripper_with};
 use image::RgbImage;
 use mesh_sampling::{MeshError, MeshSurface, RawMesh, RepairOptions, ShapeError, shapes};
 use nalgebra::{Isometry3, Point3, Translation3, UnitQuaternion, Vector3};
@@ -283,28 +283,24 @@ impl DemoScene {
         }
     }
 
-    /// The planner configuration for the pawn: the course's, with this seed and count.
+    /// The planner configuration for the pawn: the physical profile ([`PlanConfig::physical`],
+    /// Baxter's narrow fingers), with this seed and count.
     pub fn pawn_plan_config(&self) -> PlanConfig {
-        let mut cfg = PlanConfig::course(robust_force_closure());
+        let mut cfg = PlanConfig::physical();
         cfg.seed = self.seed;
         cfg.top = self.top;
         cfg
     }
 
-    /// The planner configuration for the cube: the antipodal sampler on its 8-vertex mesh
-    /// (200 pairs), and the later course years' finger range (0.03-0.075 m) because a 5 cm
-    /// cube is wider than Baxter's default 0.04 m.
+    /// The planner configuration for the cube: the physical profile with the later course
+    /// years' wide fingers (contacts 0.03-0.075 m apart, [`PlanConfig::physical_with`]),
+    /// because a 5 cm cube is wider than the narrow fingers open.
     ///
     /// # Errors
     /// [`DemoError::Gripper`] if grasp-planner refuses that finger range.
     pub fn cube_plan_config(&self) -> Result<PlanConfig, DemoError> {
-        let mut cfg = PlanConfig::course(robust_force_closure());
-        let (gripper, _) = gripper_for(0.03, 0.075).map_err(DemoError::Gripper)?;
-        cfg.gripper = gripper;
-        cfg.min_width = 0.03;
-        cfg.max_width = 0.075;
-        cfg.sampler = Sampler::Antipodal;
-        cfg.pairs = 200;
+        let (fingers, _) = gripper_with(0.03, 0.075, 0.03, 0.075).map_err(DemoError::Gripper)?;
+        let mut cfg = PlanConfig::physical_with(fingers).map_err(DemoError::Gripper)?;
         cfg.seed = self.seed;
         cfg.top = self.top;
         Ok(cfg)
@@ -478,6 +474,7 @@ fn pick_object(
 #[cfg(test)]
 mod tests {
     use super::*;
+    use grasp_planner::{Ranking, Sampler};
 
     #[test]
     fn the_scene_stands_on_the_table() {
@@ -514,11 +511,18 @@ mod tests {
             ..DemoScene::default()
         };
         let c = s.cube_plan_config().unwrap();
-        assert_eq!((c.min_width, c.max_width, c.pairs), (0.03, 0.075, 200));
+        // The wide fingers open to 7.5 cm; the physical profile keeps 2 mm above their 3 cm
+        // closed gap and 6 mm per side below the open gap.
+        assert!((c.min_width - 0.032).abs() < 1e-12, "{}", c.min_width);
+        assert!((c.max_width - 0.063).abs() < 1e-12, "{}", c.max_width);
         assert_eq!((c.seed, c.top), (7, 3));
         assert!(matches!(c.sampler, Sampler::Antipodal));
+        assert!(matches!(c.ranking, Ranking::Pfc(_)));
         let p = s.pawn_plan_config();
         assert_eq!((p.seed, p.top), (7, 3));
+        assert!(matches!(p.ranking, Ranking::Pfc(_)));
+        // Baxter's narrow fingers: closed at 1 cm, open at 5.17 cm.
+        assert!((p.max_width - 0.039_666).abs() < 1e-6, "{}", p.max_width);
         let bad = DemoScene {
             pawn_height: 0.0,
             ..DemoScene::default()

@@ -155,7 +155,7 @@ pub fn plan_grasps(
     );
     if result.grasps.is_empty() {
         return unchecked(Some(format!(
-            "{note}; none reachable, so the course's grasps follow, each with why it is not executable"
+            "{note}; none reachable, so the grasps planned without it follow, each with why it is not executable"
         )));
     }
     let grasps = from_plan(mesh, &result, cfg);

@@ -12,7 +12,7 @@ use serde::Serialize;
 
 use super::choices::{MetricArg, plan_error_message};
 use super::json::{MeshReportJson, p3};
-use super::plan::{PlannerArgs, config, no_grasp_hint};
+use super::plan::{PlannerArgs, ProfileArg, config, no_grasp_hint};
 use super::progress::Bars;
 use super::simulate::{ColliderArg, collider_note};
 use super::{ModelArgs, OutputArgs, load_mesh};
@@ -161,6 +161,7 @@ pub fn run(args: Args) -> Result<(), AppError> {
         None,
         Some(MetricArg::RobustForceClosure),
         BoundDefaults::Course,
+        ProfileArg::Course,
     )?;
     let mesh = load_mesh(&args.model)?;
     let object = args

@@ -16,7 +16,7 @@ use serde::Serialize;
 
 use super::choices::{MetricArg, plan_error_message};
 use super::json::{p3, rows4};
-use super::plan::{PlannerArgs, config};
+use super::plan::{PlannerArgs, ProfileArg, config};
 use super::simulate::{ColliderArg, collider_note};
 use super::{ModelArgs, OutputArgs, load_mesh};
 use crate::error::AppError;
@@ -174,6 +174,7 @@ pub fn run(args: Args) -> Result<(), AppError> {
         None,
         Some(args.metric),
         grasp_planner::BoundDefaults::Physical,
+        ProfileArg::Course,
     )?;
     let mesh = load_mesh(&args.model)?;
     let mut jc = JudgeConfig {

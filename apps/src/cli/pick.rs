@@ -20,7 +20,7 @@ use serde::Serialize;
 
 use super::choices::MetricArg;
 use super::json::rows4;
-use super::plan::{PfcArgs, PlannerArgs, config, no_grasp_hint};
+use super::plan::{PfcArgs, PlannerArgs, ProfileArg, config, no_grasp_hint};
 use super::{ModelArgs, OutputArgs, load_mesh};
 use crate::error::AppError;
 use crate::inputs::object_name;
@@ -549,6 +549,7 @@ pub fn run(args: Args) -> Result<(), AppError> {
                 Some(&args.pfc),
                 args.metric,
                 grasp_planner::BoundDefaults::Physical,
+                ProfileArg::Physical,
             )?;
             setup = setup.with_fingers(&cfg.gripper);
             let source = GraspSource::Plan {

@@ -64,9 +64,10 @@ pub struct PlannerArgs {
     /// gripper (antipodal candidates 5 degrees inside the friction cones, the pads' centre on
     /// the contacts, widths 2 mm above the closed gap to 6 mm per side below the open fingers,
     /// ranked by the probability that the closing jaws hold under pose and friction noise:
-    /// `--pose-sigma`, `--rotation-sigma`, `--mu-sigma`, `--pfc-samples`).
-    #[arg(long, value_enum, default_value_t = ProfileArg::Course)]
-    pub profile: ProfileArg,
+    /// `--pose-sigma`, `--rotation-sigma`, `--mu-sigma`, `--pfc-samples`). Default: `physical`
+    /// for `plan` and `pick`; `course` for `compare` (the course's table) and `evaluate`.
+    #[arg(long, value_enum)]
+    pub profile: Option<ProfileArg>,
     /// Candidate sampler: random pairs of sample points (course) or antipodal rays. Default:
     /// the profile's (`course`: pairs, `physical`: antipodal).
     #[arg(long, value_enum)]
@@ -370,7 +371,9 @@ pub fn config(
     pfc: Option<&PfcArgs>,
     metric: Option<MetricArg>,
     defaults: BoundDefaults,
+    default_profile: ProfileArg,
 ) -> Result<(PlanConfig, bool), AppError> {
+    let profile = pa.profile.unwrap_or(default_profile);
     // Every command checks the mass, not only the gravity metric's: one convention for --mass.
     if !(m.mass.is_finite() && m.mass > 0.0) {
         return Err(AppError::BadInput(format!(
@@ -386,7 +389,7 @@ pub fn config(
     };
     let metric_of = |a: MetricArg| a.metric(m.mass).map_err(AppError::BadInput);
     let bad = |e: grasp_planner::PlanError| AppError::BadInput(plan_error_message(&e));
-    let (mut cfg, widened) = match pa.profile {
+    let (mut cfg, widened) = match profile {
         ProfileArg::Course => {
             let mut cfg =
                 PlanConfig::course(metric_of(metric.unwrap_or(MetricArg::RobustForceClosure))?);
@@ -417,9 +420,17 @@ pub fn config(
                 }
             }
             // The profile's bounds unless given; the planner refuses widths its fingers cannot
-            // hold.
+            // hold, but a reversed or non-finite pair is the flags' fault, said here in their
+            // names.
             cfg.min_width = bounds.min_width.unwrap_or(cfg.min_width);
             cfg.max_width = bounds.max_width.unwrap_or(cfg.max_width);
+            let (lo, hi) = (cfg.min_width, cfg.max_width);
+            if !(lo.is_finite() && hi.is_finite() && 0.0 <= lo && lo < hi) {
+                return Err(bad(grasp_planner::PlanError::InvalidWidths {
+                    min_width: lo,
+                    max_width: hi,
+                }));
+            }
             cfg.min_height = bounds.min_height.unwrap_or(cfg.min_height);
             cfg.table_clearance = bounds.table_clearance.unwrap_or(cfg.table_clearance);
             if let Some(s) = pa.sampler {
@@ -530,6 +541,7 @@ pub fn run(args: Args) -> Result<(), AppError> {
         Some(&args.pfc),
         args.metric,
         BoundDefaults::Physical,
+        ProfileArg::Physical,
     )?;
     let mesh = load_mesh(&args.model)?;
     let load_ms = t0.elapsed().as_secs_f64() * 1e3;
@@ -579,7 +591,7 @@ pub fn run(args: Args) -> Result<(), AppError> {
         params: ParamsJson {
             mesh: args.model.mesh.display().to_string(),
             scale: args.model.scale,
-            profile: args.planner.profile.name(),
+            profile: args.planner.profile.unwrap_or(ProfileArg::Physical).name(),
             placement: cfg.placement.name(),
             metric: ranking_name(&cfg, args.metric),
             sampler: cfg.sampler.name(),
