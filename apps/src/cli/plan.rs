@@ -360,8 +360,9 @@ pub struct PlanJson {
 }
 
 /// Builds the planner configuration from the flags (`pfc`: the physical profile's noise flags,
-/// its defaults without them); also says whether the gripper's opening range had to be
-/// widened for the width bounds.
+/// its defaults without them; `default_profile`: the command's profile when `--profile` is not
+/// given); also says whether the gripper's opening range had to be widened for the width
+/// bounds.
 ///
 /// # Errors
 /// [`AppError::BadInput`] for inconsistent width bounds.
@@ -535,13 +536,14 @@ pub fn ranking_name(cfg: &PlanConfig, metric: Option<MetricArg>) -> &'static str
 /// feasible (the JSON is still written), [`AppError::Failure`] for output errors.
 pub fn run(args: Args) -> Result<(), AppError> {
     let t0 = Instant::now();
+    let profile = args.planner.profile.unwrap_or(ProfileArg::Physical);
     let (cfg, widened) = config(
         &args.model,
         &args.planner,
         Some(&args.pfc),
         args.metric,
         BoundDefaults::Physical,
-        ProfileArg::Physical,
+        profile,
     )?;
     let mesh = load_mesh(&args.model)?;
     let load_ms = t0.elapsed().as_secs_f64() * 1e3;
@@ -591,7 +593,7 @@ pub fn run(args: Args) -> Result<(), AppError> {
         params: ParamsJson {
             mesh: args.model.mesh.display().to_string(),
             scale: args.model.scale,
-            profile: args.planner.profile.unwrap_or(ProfileArg::Physical).name(),
+            profile: profile.name(),
             placement: cfg.placement.name(),
             metric: ranking_name(&cfg, args.metric),
             sampler: cfg.sampler.name(),
