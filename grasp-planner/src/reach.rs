@@ -102,11 +102,14 @@ pub(crate) fn reach_candidates(
             continue;
         }
         let theta = step * i as f64;
-        if check_roll(&grasp, gripper, checks, theta).is_feasible() {
+        let report = check_roll(&grasp, gripper, checks, theta);
+        if report.is_feasible() {
+            // The frame the check passed: backed off from the table where the checks say so,
+            // which `frames[i]` (the roll's frame at the contacts) is not.
             chosen.push(Roll {
                 index: i,
                 theta,
-                X_OG: frames[i],
+                X_OG: report.X_OG,
             });
             if chosen.len() >= reach.max_rolls {
                 break;

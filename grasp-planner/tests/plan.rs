@@ -159,3 +159,50 @@ fn the_table_clearance_rejects_grasps_that_skim_the_table() {
         "{e}"
     );
 }
+
+/// Offers every roll in index order and accepts every frame.
+struct Everything;
+
+impl RollFilter for Everything {
+    fn order(&self, frames_O: &[Isometry3<f64>]) -> Vec<usize> {
+        (0..frames_O.len()).collect()
+    }
+    fn accept(&self, _: &Isometry3<f64>) -> bool {
+        true
+    }
+}
+
+#[test]
+fn a_reach_checked_grasp_is_the_frame_its_collision_check_passed() {
+    // A 1.6 cm tall block: from above, the physical profile's pads (centred 1.5 cm behind the
+    // fingertips) would put the fingertips into the table, so the approach check backs the
+    // gripper off along its approach; the frame the robot is given must be that one.
+    let raw = shapes::cuboid(Vector3::new(0.06, 0.025, 0.016)).unwrap();
+    let mesh = MeshSurface::from_raw(raw, &RepairOptions::default()).unwrap();
+    let cfg = PlanConfig {
+        placement: Placement::AsModelled,
+        ..PlanConfig::physical()
+    };
+    let r = plan_with(&mesh, &cfg, &NoProgress, Some(&Reach::new(&Everything))).unwrap();
+    assert!(!r.grasps.is_empty(), "{:?}", r.counts);
+    let mut backed_off = 0;
+    for g in &r.grasps {
+        let free = g
+            .rolls
+            .iter()
+            .find(|roll| roll.index == g.roll_index)
+            .expect("the chosen roll is one of the grasp's collision-free rolls");
+        assert!(
+            (free.X_OG.to_homogeneous() - g.X_OG.to_homogeneous()).norm() < 1e-12,
+            "reach-checked {} vs collision-checked {}",
+            g.X_OG,
+            free.X_OG
+        );
+        let midpoint =
+            nalgebra::center(&g.candidate.contacts[0].p_OS, &g.candidate.contacts[1].p_OS);
+        if (g.X_OG.translation.vector - midpoint.coords).norm() > 1e-6 {
+            backed_off += 1;
+        }
+    }
+    assert!(backed_off > 0, "no grasp was backed off from the table");
+}
