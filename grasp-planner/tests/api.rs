@@ -134,6 +134,20 @@ fn bad_configurations_name_their_field() {
     assert!(
         matches!(e, PlanError::WidthsOutsideGripper { opening_max, .. } if opening_max == 0.04)
     );
+    // Reversed or non-finite bounds are the bounds' own fault, even inside the opening.
+    for (min_width, max_width) in [(0.03, 0.02), (0.02, f64::NAN)] {
+        let e = plan(
+            &mesh,
+            &PlanConfig {
+                min_width,
+                max_width,
+                ..quick()
+            },
+            &NoProgress,
+        )
+        .unwrap_err();
+        assert!(matches!(e, PlanError::InvalidWidths { .. }), "{e}");
+    }
     for (mu, facets) in [(-0.5, 8), (0.5, 2)] {
         let e = plan(
             &mesh,

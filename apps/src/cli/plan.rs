@@ -421,17 +421,9 @@ pub fn config(
                 }
             }
             // The profile's bounds unless given; the planner refuses widths its fingers cannot
-            // hold, but a reversed or non-finite pair is the flags' fault, said here in their
-            // names.
+            // hold.
             cfg.min_width = bounds.min_width.unwrap_or(cfg.min_width);
             cfg.max_width = bounds.max_width.unwrap_or(cfg.max_width);
-            let (lo, hi) = (cfg.min_width, cfg.max_width);
-            if !(lo.is_finite() && hi.is_finite() && 0.0 <= lo && lo < hi) {
-                return Err(bad(grasp_planner::PlanError::InvalidWidths {
-                    min_width: lo,
-                    max_width: hi,
-                }));
-            }
             cfg.min_height = bounds.min_height.unwrap_or(cfg.min_height);
             cfg.table_clearance = bounds.table_clearance.unwrap_or(cfg.table_clearance);
             if let Some(s) = pa.sampler {
