@@ -160,18 +160,6 @@ fn the_table_clearance_rejects_grasps_that_skim_the_table() {
     );
 }
 
-/// Offers every roll in index order and accepts every frame.
-struct Everything;
-
-impl RollFilter for Everything {
-    fn order(&self, frames_O: &[Isometry3<f64>]) -> Vec<usize> {
-        (0..frames_O.len()).collect()
-    }
-    fn accept(&self, _: &Isometry3<f64>) -> bool {
-        true
-    }
-}
-
 #[test]
 fn a_reach_checked_grasp_is_the_frame_its_collision_check_passed() {
     // A 1.6 cm tall block: from above, the physical profile's pads (centred 1.5 cm behind the
@@ -183,7 +171,8 @@ fn a_reach_checked_grasp_is_the_frame_its_collision_check_passed() {
         placement: Placement::AsModelled,
         ..PlanConfig::physical()
     };
-    let r = plan_with(&mesh, &cfg, &NoProgress, Some(&Reach::new(&Everything))).unwrap();
+    // From above, where the table is in the fingers' way.
+    let r = plan_with(&mesh, &cfg, &NoProgress, Some(&Reach::new(&FromAbove))).unwrap();
     assert!(!r.grasps.is_empty(), "{:?}", r.counts);
     let mut backed_off = 0;
     for g in &r.grasps {
