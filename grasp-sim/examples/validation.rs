@@ -93,6 +93,33 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         "box, independent contact noise",
         &simulate(&top_grasp(0.0, 0.0), &cube, &gripper, &indep, 1)?,
     );
+    // Each open finger slides down 1 mm from a face of a box as wide as the jaws allow, the
+    // approach tilted 5 degrees about the closing axis.
+    let wide = gripper.open_width() - 0.002;
+    let snug = ObjectModel::primitive(Primitive::Cuboid {
+        size: Vector3::new(W, wide, H),
+    })?;
+    for prediction in [protocol.engine.prediction_distance, 0.0005] {
+        let mut still = Protocol {
+            noise: Noise::none(0.5),
+            ..protocol
+        };
+        still.engine.prediction_distance = prediction;
+        show(
+            &format!("box, 1 mm pass-by, {prediction} m"),
+            &simulate(
+                &SimGrasp::new(
+                    top_grasp(0.0, 0.0).X_OG()
+                        * UnitQuaternion::from_euler_angles(0.0, 5f64.to_radians(), 0.0),
+                    wide,
+                )?,
+                &snug,
+                &gripper,
+                &still,
+                1,
+            )?,
+        );
+    }
     let weak = Protocol {
         object_mass: 0.25,
         actuation: grasp_sim::Actuation {

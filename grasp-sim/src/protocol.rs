@@ -19,6 +19,14 @@ pub struct Engine {
     /// Length scale of the scene (m), which sets rapier's tolerances. Default 0.1: at 1 m,
     /// contacts report force without touching on 3 cm objects.
     pub length_unit: f64,
+    /// Gap (m) within which the engine makes speculative contacts, which push like touching
+    /// ones. Default 0.002, rapier's own at this length unit. A known limit of the judge: a
+    /// finger sliding down 1-2 mm from a face is pushed hard enough to abort the approach.
+    /// At 0.0005 m such fingers pass (and the approach's peak 0.8 mm per default step still
+    /// tunnels through nothing), but a convex cylinder's full-pad grasp then loses its grip
+    /// in 1 of 100 trials (the mesh collider; at 0.001 m both colliders), which no physical
+    /// cause explains yet, so the default stays.
+    pub prediction_distance: f64,
     /// Gravitational acceleration (m/s^2), along -z of the world. Default 9.81.
     pub gravity: f64,
 }
@@ -31,6 +39,7 @@ impl Default for Engine {
             contact_frequency: 1000.0,
             contact_damping_ratio: 1.0,
             length_unit: 0.1,
+            prediction_distance: 0.002,
             gravity: 9.81,
         }
     }
@@ -226,6 +235,7 @@ impl Protocol {
             "positive and finite",
         )?;
         check_positive("engine.length_unit", e.length_unit, POS_M)?;
+        check_positive("engine.prediction_distance", e.prediction_distance, POS_M)?;
         check_non_negative(
             "engine.gravity",
             e.gravity,

@@ -91,6 +91,7 @@ pub(crate) fn integration_parameters(protocol: &Protocol, dt: f64) -> Integratio
         contact_softness: softness,
         static_contact_softness: softness,
         length_unit: e.length_unit,
+        normalized_prediction_distance: e.prediction_distance / e.length_unit,
         ..IntegrationParameters::default()
     }
 }

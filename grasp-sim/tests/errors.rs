@@ -44,6 +44,15 @@ fn bad_protocols_are_refused_before_any_trial() {
     let mut p = protocol(4);
     p.engine.length_unit = 0.0;
     assert!(grasp_sim::settle(&test_box(), &p).is_err());
+    let mut p = protocol(4);
+    p.engine.prediction_distance = f64::NAN;
+    assert!(matches!(
+        grasp_sim::settle(&test_box(), &p),
+        Err(SimError::InvalidParameter {
+            name: "engine.prediction_distance",
+            ..
+        })
+    ));
 }
 
 #[test]

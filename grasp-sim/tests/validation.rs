@@ -3,7 +3,7 @@
 
 mod common;
 
-use common::{BOX_HEIGHT, cylinder, protocol, test_box, top_grasp};
+use common::{BOX_HEIGHT, BOX_WIDTH, cylinder, protocol, test_box, top_grasp};
 use grasp_sim::{
     Actuation, ColliderChoice, FailureMode, Noise, Outcome, Protocol, TrialSummary, simulate,
 };
@@ -196,5 +196,56 @@ fn decomposition_and_mesh_agree_on_a_convex_object_sweep() {
             m.valid(),
             m.wilson_95
         );
+    }
+}
+
+/// A box as wide along the closing axis (O's y) as the open jaws less `2 * gap`, and a noiseless
+/// grasp across it, straight down or tilted by `tilt_deg` about the closing axis (so each
+/// finger slides past its face at the same gap all the way down), in an engine whose
+/// speculative contacts reach `prediction` (m).
+fn passing(gap: f64, tilt_deg: f64, prediction: f64) -> TrialSummary {
+    let gripper = ParallelGripper::baxter();
+    let width = gripper.open_width() - 2.0 * gap;
+    let object = grasp_sim::ObjectModel::primitive(grasp_sim::Primitive::Cuboid {
+        size: nalgebra::Vector3::new(BOX_WIDTH, width, BOX_HEIGHT),
+    })
+    .unwrap();
+    let down = nalgebra::UnitQuaternion::from_euler_angles(std::f64::consts::PI, 0.0, 0.0);
+    let tilt = nalgebra::UnitQuaternion::from_euler_angles(0.0, tilt_deg.to_radians(), 0.0);
+    let X_OG = nalgebra::Isometry3::from_parts(nalgebra::Translation3::identity(), down * tilt);
+    let grasp = grasp_sim::SimGrasp::new(X_OG, width.min(gripper.open_width() - 1e-3)).unwrap();
+    let mut p = Protocol {
+        trials: 2,
+        noise: Noise::none(0.5),
+        ..Protocol::default()
+    };
+    p.engine.prediction_distance = prediction;
+    run(&grasp, &object, &p)
+}
+
+#[test]
+fn open_fingers_pass_a_face_a_millimetre_away_once_contacts_are_not_speculative() {
+    // With speculative contacts only within 0.5 mm, a finger sliding down 0.75-2 mm from a
+    // face does not abort the approach, and the grasp then holds.
+    for gap in [0.00075, 0.001, 0.002] {
+        for tilt in [0.0, 5.0] {
+            let s = passing(gap, tilt, 0.0005);
+            assert_eq!(s.successes, 2, "gap {gap} m, tilt {tilt} deg: {s:?}");
+        }
+    }
+    // The default's 2 mm push the tilted fingers off a face 1 mm away (the documented limit).
+    let s = passing(0.001, 5.0, Protocol::default().engine.prediction_distance);
+    assert_eq!(s.failure_modes.approach_collision, 2, "{s:?}");
+    // A face 1 mm inside the open jaws is in the way under both.
+    for prediction in [0.0005, 0.002] {
+        for tilt in [0.0, 5.0] {
+            let s = passing(-0.001, tilt, prediction);
+            assert!(
+                s.records
+                    .iter()
+                    .all(|r| r.outcome == Outcome::Failure(FailureMode::ApproachCollision)),
+                "tilt {tilt} deg, prediction {prediction} m: {s:?}"
+            );
+        }
     }
 }
