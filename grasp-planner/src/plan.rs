@@ -252,7 +252,16 @@ fn plan_placed(
         counts.rounds = round + 1;
         // Draw this round's candidates.
         let t = Instant::now();
-        let drawn = draw_round(mesh, cfg, &samples, round)?;
+        // The pfc ranking checks collisions as it scores, so its geometry is built beside the
+        // first round's draws (which build the mesh's own ray tree on their first cast)
+        // instead of after them: two serial builds of several ms each then overlap.
+        let drawn = if pfc_ranking.is_some() && object.is_none() {
+            let (drawn, built) = rayon::join(|| draw_round(mesh, cfg, &samples, round), build);
+            object = Some(built);
+            drawn?
+        } else {
+            draw_round(mesh, cfg, &samples, round)?
+        };
         counts.draws += drawn.draws;
         let r = drawn.rejected;
         let rej = &mut counts.rejected;
