@@ -1046,4 +1046,14 @@ fn verify_sim_reranks_the_best_grasps_by_their_trials() {
         "NaN",
     ]);
     bad.assert_exit(2, &["--verify-budget finite and >= 0"]);
+    let negative = run(&[
+        "plan",
+        "--mesh",
+        mesh.to_str().unwrap(),
+        "--verify-sim",
+        "4",
+        "--verify-budget",
+        "-1",
+    ]);
+    negative.assert_exit(2, &["--verify-budget finite and >= 0"]);
 }

@@ -17,8 +17,10 @@ use crate::{PlanConfig, PlanResult, PlannedGrasp, Progress, plan, sub_seed};
 pub struct VerifyConfig {
     /// Trials per grasp (at least 1).
     pub trials: usize,
-    /// Wall-time budget (s) for building the physics model and the trials: grasps are tried in
-    /// the planner's order while it lasts, the rest keep that order behind them.
+    /// Wall-time budget (s) for building the physics model and the trials ([`verify`]; for
+    /// [`plan_verified`], counted from the start of planning): grasps are tried in the
+    /// planner's order while the next one, taking as long as the last one did, still ends
+    /// within it; the rest keep that order behind them.
     pub budget_s: f64,
     /// The trial protocol (its `trials` and `object_mass` are replaced by `trials` and
     /// `mass_kg`).
@@ -129,8 +131,10 @@ pub fn verify(
     };
     let mut model: Option<ObjectModel> = None;
     let mut out = Vec::with_capacity(result.grasps.len());
+    // How long the last grasp's trials took (the model's build excluded).
+    let mut last: Option<Duration> = None;
     for (rank, g) in result.grasps.iter().enumerate() {
-        let simulated = if t0.elapsed() < budget {
+        let simulated = if fits(t0.elapsed(), last, budget) {
             let object = match &model {
                 Some(m) => m,
                 None => model.insert(ObjectModel::from_mesh_with_mass(
@@ -141,13 +145,16 @@ pub fn verify(
                 )?),
             };
             let grasp = SimGrasp::new(result.X_TO * g.X_OG, g.candidate.width)?;
-            Some(simulate(
+            let t = Instant::now();
+            let summary = simulate(
                 &grasp,
                 object,
                 &cfg.gripper,
                 &protocol,
                 sub_seed(cfg.seed, 2000 + rank as u64),
-            )?)
+            )?;
+            last = Some(t.elapsed());
+            Some(summary)
         } else {
             None
         };
@@ -171,10 +178,19 @@ pub fn verify(
     Ok(out)
 }
 
+/// Whether a grasp started `elapsed` into the budget ends within it, taking as long as the
+/// last one did; with none tried yet, whether any budget is left.
+fn fits(elapsed: Duration, last: Option<Duration>, budget: Duration) -> bool {
+    match last {
+        None => elapsed < budget,
+        Some(d) => elapsed + d <= budget,
+    }
+}
+
 /// Plans `mesh` with `cfg` for `vc.pool` grasps (at least `cfg.top`), [`verify`]s them and
 /// keeps the best `cfg.top`: the result's grasps are those, in the verified order, and the
 /// list beside it gives each one's trials. The planning time in the result is the planner's;
-/// the trials come after it.
+/// the trials come after it, in what it left of `vc.budget_s`.
 ///
 /// # Errors
 /// As [`plan`] and [`verify`].
@@ -188,9 +204,34 @@ pub fn plan_verified(
         top: vc.pool.max(cfg.top),
         ..cfg.clone()
     };
+    let t0 = Instant::now();
     let mut result = plan(mesh, &wide, progress)?;
-    let mut verified = verify(mesh, cfg, &result, vc)?;
+    let left = VerifyConfig {
+        budget_s: (vc.budget_s - t0.elapsed().as_secs_f64()).max(0.0),
+        ..*vc
+    };
+    // A bad budget is refused as given, not as what planning left of it.
+    let valid = vc.budget_s.is_finite() && vc.budget_s >= 0.0;
+    let mut verified = verify(mesh, cfg, &result, if valid { &left } else { vc })?;
     verified.truncate(cfg.top);
     result.grasps = verified.iter().map(|v| v.grasp.clone()).collect();
     Ok((result, verified))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_grasp_starts_only_when_one_as_long_as_the_last_still_fits() {
+        let ms = Duration::from_millis;
+        let budget = ms(3000);
+        // The first starts whenever budget is left.
+        assert!(fits(ms(2999), None, budget));
+        assert!(!fits(ms(3000), None, budget));
+        // Later ones only when they end in time: 2.6 s + 0.4 s fits, 2.7 s + 0.4 s does not.
+        assert!(fits(ms(2600), Some(ms(400)), budget));
+        assert!(!fits(ms(2700), Some(ms(400)), budget));
+        assert!(!fits(ms(0), Some(ms(3001)), budget));
+    }
 }

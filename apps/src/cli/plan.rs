@@ -42,9 +42,10 @@ pub struct Args {
     /// How many of the planner's best grasps `--verify-sim` tries (at least `--top`).
     #[arg(long, default_value_t = 10)]
     pub verify_pool: usize,
-    /// Wall-time budget (s) of `--verify-sim`: grasps left when it is spent keep the planner's
-    /// order behind the tried ones.
-    #[arg(long, default_value_t = 3.0)]
+    /// Wall-time budget (s) of the whole command with `--verify-sim`, from loading the mesh to
+    /// the last trial: a grasp is tried only while one as long as the last still fits, and
+    /// the grasps left keep the planner's order behind the tried ones.
+    #[arg(long, default_value_t = 3.0, allow_negative_numbers = true)]
     pub verify_budget: f64,
     /// Draw the selected grasps to this SVG file.
     #[arg(long)]
@@ -543,7 +544,13 @@ pub fn run(args: Args) -> Result<(), AppError> {
     let (result, verified) = if args.verify_sim > 0 {
         let vc = VerifyConfig {
             pool: args.verify_pool,
-            budget_s: args.verify_budget,
+            // The budget is the whole command's: what loading left of it (a bad one as given,
+            // for the library to refuse).
+            budget_s: if args.verify_budget >= 0.0 {
+                (args.verify_budget - t0.elapsed().as_secs_f64()).max(0.0)
+            } else {
+                args.verify_budget
+            },
             mass_kg: args.model.mass,
             ..VerifyConfig::new(args.verify_sim)
         };
