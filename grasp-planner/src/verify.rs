@@ -50,6 +50,28 @@ impl VerifyConfig {
             mass_kg: 0.25,
         }
     }
+
+    /// The same settings with `spent` (s) taken off the budget, down to none left; a budget
+    /// that is not a finite number >= 0 stays as it is, for [`verify`] to refuse.
+    ///
+    /// ```
+    /// use grasp_planner::VerifyConfig;
+    /// assert_eq!(VerifyConfig::new(4).after(1.25).budget_s, 1.75);
+    /// assert_eq!(VerifyConfig::new(4).after(5.0).budget_s, 0.0);
+    /// let bad = VerifyConfig { budget_s: -1.0, ..VerifyConfig::new(4) };
+    /// assert_eq!(bad.after(0.5).budget_s, -1.0);
+    /// ```
+    pub fn after(&self, spent: f64) -> Self {
+        let valid = self.budget_s.is_finite() && self.budget_s >= 0.0;
+        Self {
+            budget_s: if valid {
+                (self.budget_s - spent).max(0.0)
+            } else {
+                self.budget_s
+            },
+            ..*self
+        }
+    }
 }
 
 /// A grasp as [`verify`] returns it.
@@ -206,13 +228,7 @@ pub fn plan_verified(
     };
     let t0 = Instant::now();
     let mut result = plan(mesh, &wide, progress)?;
-    let left = VerifyConfig {
-        budget_s: (vc.budget_s - t0.elapsed().as_secs_f64()).max(0.0),
-        ..*vc
-    };
-    // A bad budget is refused as given, not as what planning left of it.
-    let valid = vc.budget_s.is_finite() && vc.budget_s >= 0.0;
-    let mut verified = verify(mesh, cfg, &result, if valid { &left } else { vc })?;
+    let mut verified = verify(mesh, cfg, &result, &vc.after(t0.elapsed().as_secs_f64()))?;
     verified.truncate(cfg.top);
     result.grasps = verified.iter().map(|v| v.grasp.clone()).collect();
     Ok((result, verified))

@@ -542,18 +542,14 @@ pub fn run(args: Args) -> Result<(), AppError> {
     let load_ms = t0.elapsed().as_secs_f64() * 1e3;
     let bars = Bars::new(args.output.quiet);
     let (result, verified) = if args.verify_sim > 0 {
+        // The budget is the whole command's: what loading left of it.
         let vc = VerifyConfig {
             pool: args.verify_pool,
-            // The budget is the whole command's: what loading left of it (a bad one as given,
-            // for the library to refuse).
-            budget_s: if args.verify_budget >= 0.0 {
-                (args.verify_budget - t0.elapsed().as_secs_f64()).max(0.0)
-            } else {
-                args.verify_budget
-            },
+            budget_s: args.verify_budget,
             mass_kg: args.model.mass,
             ..VerifyConfig::new(args.verify_sim)
-        };
+        }
+        .after(t0.elapsed().as_secs_f64());
         let (result, verified) = plan_verified(&mesh, &cfg, &bars, &vc).map_err(|e| match e {
             JudgeError::Plan(PlanError::Invalid {
                 field: "verify",
