@@ -58,16 +58,7 @@ pub fn gripper_with(
     min_width: f64,
     max_width: f64,
 ) -> Result<(ParallelGripper, bool), PlanError> {
-    if !(min_width.is_finite()
-        && max_width.is_finite()
-        && min_width >= 0.0
-        && min_width < max_width)
-    {
-        return Err(PlanError::InvalidWidths {
-            min_width,
-            max_width,
-        });
-    }
+    check_widths(min_width, max_width)?;
     let baxter = ParallelGripper::baxter();
     let p = *baxter.params();
     let widened = min_width < fingers_min || max_width > fingers_max;
@@ -89,6 +80,18 @@ pub fn gripper_with(
             max_width,
             source,
         })
+}
+
+/// The width bounds' own check, whatever the gripper: finite, `0 <= min < max`.
+pub(crate) fn check_widths(min_width: f64, max_width: f64) -> Result<(), PlanError> {
+    if min_width.is_finite() && max_width.is_finite() && 0.0 <= min_width && min_width < max_width {
+        Ok(())
+    } else {
+        Err(PlanError::InvalidWidths {
+            min_width,
+            max_width,
+        })
+    }
 }
 
 /// Which defaults fill the height and clearance bounds a caller leaves out.

@@ -776,13 +776,7 @@ pub(crate) fn validate(cfg: &PlanConfig) -> Result<(), PlanError> {
     {
         return bad("rho", "positive and finite (m) or auto", v.to_string());
     }
-    let (lo, hi) = (cfg.min_width, cfg.max_width);
-    if !(lo.is_finite() && hi.is_finite() && 0.0 <= lo && lo < hi) {
-        return Err(PlanError::InvalidWidths {
-            min_width: lo,
-            max_width: hi,
-        });
-    }
+    crate::gripper::check_widths(cfg.min_width, cfg.max_width)?;
     let p = cfg.gripper.params();
     if !(cfg.min_width >= p.opening_min && cfg.max_width <= p.opening_max) {
         return Err(PlanError::WidthsOutsideGripper {
