@@ -1036,24 +1036,16 @@ fn verify_sim_reranks_the_best_grasps_by_their_trials() {
     let none = none["grasps"].as_array().unwrap();
     assert_eq!(none.len(), 5);
     assert!(none.iter().all(|g| g["simulated"].is_null()), "{none:?}");
-    let bad = run(&[
-        "plan",
-        "--mesh",
-        mesh.to_str().unwrap(),
-        "--verify-sim",
-        "4",
-        "--verify-budget",
-        "NaN",
-    ]);
-    bad.assert_exit(2, &["--verify-budget finite and >= 0"]);
-    let negative = run(&[
-        "plan",
-        "--mesh",
-        mesh.to_str().unwrap(),
-        "--verify-sim",
-        "4",
-        "--verify-budget",
-        "-1",
-    ]);
-    negative.assert_exit(2, &["--verify-budget finite and >= 0"]);
+    for budget in ["NaN", "-1"] {
+        let bad = run(&[
+            "plan",
+            "--mesh",
+            mesh.to_str().unwrap(),
+            "--verify-sim",
+            "4",
+            "--verify-budget",
+            budget,
+        ]);
+        bad.assert_exit(2, &["--verify-budget finite and >= 0"]);
+    }
 }

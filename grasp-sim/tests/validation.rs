@@ -210,9 +210,8 @@ fn passing(gap: f64, tilt_deg: f64, prediction: f64) -> TrialSummary {
         size: nalgebra::Vector3::new(BOX_WIDTH, width, BOX_HEIGHT),
     })
     .unwrap();
-    let down = nalgebra::UnitQuaternion::from_euler_angles(std::f64::consts::PI, 0.0, 0.0);
     let tilt = nalgebra::UnitQuaternion::from_euler_angles(0.0, tilt_deg.to_radians(), 0.0);
-    let X_OG = nalgebra::Isometry3::from_parts(nalgebra::Translation3::identity(), down * tilt);
+    let X_OG = top_grasp(0.0, 0.0).X_OG() * tilt;
     let grasp = grasp_sim::SimGrasp::new(X_OG, width.min(gripper.open_width() - 1e-3)).unwrap();
     let mut p = Protocol {
         trials: 2,
