@@ -53,6 +53,8 @@
 
 mod collision;
 mod compare;
+#[cfg(feature = "sim")]
+mod compare_sim;
 mod config;
 mod error;
 mod evaluate;
@@ -77,6 +79,8 @@ pub use collision::{check, checks, collision_free_rolls};
 pub use compare::{
     Agreement, Comparison, MetricRun, agreement, compare, overlap_matrix, scorers, top_indices,
 };
+#[cfg(feature = "sim")]
+pub use compare_sim::{ComparisonTrials, simulate_comparison};
 pub use config::{
     ANTIPODAL_MARGIN, CLOSING_MARGIN, CheckDepth, CollisionCheck, OPENING_CLEARANCE,
     PAD_CENTRE_DEPTH, PAD_TIP_REACH, PfcRanking, Placement, PlanConfig, PointSource, Ranking,

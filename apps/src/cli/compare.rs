@@ -6,7 +6,7 @@ use std::collections::BTreeMap;
 use std::fmt::Write as _;
 use std::time::Instant;
 
-use grasp_sim::{ObjectModel, Protocol, SimGrasp, simulate};
+use grasp_sim::Protocol;
 use mesh_sampling::MeshSurface;
 use serde::Serialize;
 
@@ -17,8 +17,9 @@ use super::progress::Bars;
 use super::simulate::{ColliderArg, collider_note};
 use super::{ModelArgs, OutputArgs, load_mesh};
 use crate::error::AppError;
-use grasp_metrics::GraspMetric;
-use grasp_planner::{BoundDefaults, Comparison, PlanConfig, compare, sub_seed};
+use grasp_planner::{
+    BoundDefaults, Comparison, JudgeError, PlanConfig, compare, simulate_comparison,
+};
 
 /// Arguments of `compare`.
 #[derive(Debug, clap::Args)]
@@ -240,8 +241,8 @@ pub fn run(args: Args) -> Result<(), AppError> {
     Ok(())
 }
 
-/// Simulates every distinct planned grasp, fills the rows' `simulated`, and correlates each
-/// metric's goodness with the success rates over the distinct grasps.
+/// Simulates every distinct planned grasp (grasp-planner's `simulate_comparison`), fills the
+/// rows' `simulated`, and reports each metric's correlation with the success rates.
 fn simulate_rows(
     args: &Args,
     mesh: &MeshSurface,
@@ -249,75 +250,47 @@ fn simulate_rows(
     cmp: &Comparison,
     table: &mut [RowJson],
 ) -> Result<SimulationJson, AppError> {
-    let object = ObjectModel::from_mesh(mesh, args.collider.choice())
-        .map_err(|e| AppError::BadInput(format!("--simulate: {e}")))?;
     let protocol = Protocol {
         trials: args.trials,
         object_mass: args.model.mass,
         half_step_rerun: false,
         ..Protocol::default()
     };
-    protocol
-        .validate()
-        .map_err(|e| AppError::BadInput(format!("--simulate: {e}")))?;
-    let planned: Vec<_> = cmp.runs.iter().flat_map(|r| &r.result.grasps).collect();
-    // Distinct grasps in order of first appearance; each gets its own seed.
-    let (distinct, of_row) = cmp.distinct_grasps();
-    let mut sims = Vec::with_capacity(distinct.len());
-    for (u, &i) in distinct.iter().enumerate() {
-        let g = planned[i];
-        let grasp = SimGrasp::new(g.X_OG, g.candidate.width)
-            .map_err(|e| AppError::Failure(format!("grasp {}: {e}", i + 1)))?;
-        let seed = sub_seed(args.model.seed, 1000 + u as u64);
-        let s = simulate(&grasp, &object, &cfg.gripper, &protocol, seed)
-            .map_err(|e| AppError::Failure(format!("simulating grasp {}: {e}", i + 1)))?;
-        sims.push(SimRowJson {
+    let t = simulate_comparison(mesh, cfg, cmp, args.collider.choice(), &protocol).map_err(
+        |e| match e {
+            JudgeError::Plan(p) => AppError::BadInput(plan_error_message(&p)),
+            JudgeError::Sim(s) => AppError::BadInput(format!("--simulate: {s}")),
+        },
+    )?;
+    for (row, &u) in table.iter_mut().zip(&t.of_grasp) {
+        let s = &t.distinct[u];
+        row.simulated = Some(SimRowJson {
             successes: s.successes,
             valid: s.valid(),
             rate: s.success_rate(),
             wilson_95: s.wilson_95,
         });
     }
-    for (row, &u) in table.iter_mut().zip(&of_row) {
-        row.simulated = Some(sims[u]);
-    }
     let correlations = MetricArg::ALL
         .iter()
-        .zip(&cmp.metrics)
-        .map(|(kind, metric)| {
-            let (scores, rates): (Vec<f64>, Vec<f64>) = distinct
-                .iter()
-                .zip(&sims)
-                .filter_map(|(&i, sim)| {
-                    let s = table[i].scores.get(kind.cli_name()).copied().flatten();
-                    let g = s.map_or(f64::NEG_INFINITY, |v| metric.goodness(v));
-                    Some((if g.is_finite() { g } else { f64::MIN }, sim.rate?))
-                })
-                .unzip();
-            let n = scores.len();
-            let json = match grasp_sim::spearman(&scores, &rates) {
-                Ok(r) => SimCorrelationJson {
-                    rho: Some(r.rho),
-                    ci_95: Some(r.ci_95),
-                    n,
-                    reason: None,
-                },
-                Err(e) => SimCorrelationJson {
-                    rho: None,
-                    ci_95: None,
-                    n,
-                    reason: Some(e.to_string()),
-                },
+        .zip(&t.correlations)
+        .map(|(kind, (r, n))| {
+            let json = SimCorrelationJson {
+                rho: r.as_ref().ok().map(|r| r.rho),
+                ci_95: r.as_ref().ok().map(|r| r.ci_95),
+                n: *n,
+                reason: r.as_ref().err().cloned(),
             };
             (kind.cli_name(), json)
         })
         .collect();
+    let (kind, decomposition) = &t.collider;
     Ok(SimulationJson {
         trials: args.trials,
-        collider: object.kind().name(),
-        collider_note: collider_note(object.kind(), object.decomposition()),
+        collider: kind.name(),
+        collider_note: collider_note(*kind, decomposition.as_ref()),
         mass: args.model.mass,
-        grasps: distinct.len(),
+        grasps: t.distinct.len(),
         correlations,
     })
 }
