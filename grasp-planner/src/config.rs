@@ -3,7 +3,7 @@
 use grasp_metrics::{Metric, RobustParams};
 use gripper_collision::{GripperParams, ParallelGripper};
 
-use crate::{PoseNoise, TABLE_CLEARANCE};
+use crate::{PlanError, PoseNoise, TABLE_CLEARANCE};
 
 /// Where the N sample points of the pair sampler come from.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -293,6 +293,15 @@ pub struct PlanConfig {
 }
 
 impl PlanConfig {
+    /// Checks every field [`crate::plan`] checks before it draws anything, so a caller that
+    /// plans many objects with one configuration can refuse a bad one once.
+    ///
+    /// # Errors
+    /// The [`PlanError`] [`crate::plan`] would return for this configuration on any mesh.
+    pub fn validate(&self) -> Result<(), PlanError> {
+        crate::plan::validate(self)
+    }
+
     /// The course's defaults for a metric: 1000 vertices, 500 pairs, top 5, 100 rolls, the
     /// swept check, mu 0.5, gamma 0.1 m, 8 facets, rho auto, Baxter's gripper and its opening
     /// range, contacts 0.03 m above the table, no table clearance, 5 rounds, checking down the

@@ -62,6 +62,7 @@ mod gripper;
 mod jaws;
 #[cfg(feature = "sim")]
 mod judge;
+mod label;
 mod pfc;
 mod plan;
 mod progress;
@@ -99,6 +100,7 @@ pub use jaws::{
 pub use judge::{
     JudgeConfig, JudgeError, JudgedCandidate, Judgement, MetricVerdict, PFC_NAME, judge,
 };
+pub use label::{LABEL_PFC, LabelConfig, LabelledGrasp, Labels, label};
 pub use pfc::{Hold, HoldFailure, HoldModel, Pfc, PoseNoise, hold, pfc, pfc_reaching};
 pub use plan::{plan, plan_with};
 pub use progress::{NoProgress, Progress};

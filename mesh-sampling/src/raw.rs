@@ -52,6 +52,39 @@ impl RawMesh {
         );
     }
 
+    /// The mesh as Wavefront OBJ text (`v x y z` lines in metres, then `f` lines with 1-based
+    /// indices), which [`crate::MeshSurface::load`] reads back to the same positions.
+    ///
+    /// ```
+    /// use mesh_sampling::{shapes, LoadOptions, MeshSurface, RepairOptions};
+    /// let cube = shapes::cuboid(nalgebra::Vector3::repeat(0.02))?;
+    /// let path = std::env::temp_dir().join(format!("to_obj_doc_{}.obj", std::process::id()));
+    /// std::fs::write(&path, cube.to_obj())?;
+    /// let back = MeshSurface::load(&path, &LoadOptions::new(), &RepairOptions::default())?;
+    /// // The reader numbers vertices in the order faces use them: the same set, exactly.
+    /// let key = |p: &nalgebra::Point3<f64>| [p.x, p.y, p.z].map(f64::to_bits);
+    /// let mut read: Vec<_> = back.vertices().iter().map(key).collect();
+    /// let mut made: Vec<_> = cube.positions.iter().map(key).collect();
+    /// read.sort();
+    /// made.sort();
+    /// assert_eq!(read, made);
+    /// assert_eq!(back.triangles().len(), cube.triangles.len());
+    /// # std::fs::remove_file(&path)?;
+    /// # Ok::<(), Box<dyn std::error::Error>>(())
+    /// ```
+    pub fn to_obj(&self) -> String {
+        use std::fmt::Write as _;
+        let mut s = String::with_capacity(40 * (self.positions.len() + self.triangles.len()));
+        // `{}` prints the shortest text that parses back to the same f64.
+        for p in &self.positions {
+            let _ = writeln!(s, "v {} {} {}", p.x, p.y, p.z);
+        }
+        for t in &self.triangles {
+            let _ = writeln!(s, "f {} {} {}", t[0] + 1, t[1] + 1, t[2] + 1);
+        }
+        s
+    }
+
     /// Every position multiplied by `scale` (e.g. 0.0254 to turn inches into metres).
     pub fn scaled(mut self, scale: f64) -> Self {
         for p in &mut self.positions {

@@ -363,6 +363,63 @@ pub fn revolve_volume(profile: &[[f64; 2]], segments_around: usize) -> f64 {
             .sum::<f64>()
 }
 
+/// A random object like pybullet's `random_urdfs` (the KukaDiverseObjectEnv objects): the union
+/// of 2 to 5 overlapping convex pieces, each a box (sides 1-4 cm) or an ellipsoid (semi-axes
+/// 0.5-2 cm, a subdivided icosahedron) at a random orientation, its centre within 1 cm of the
+/// others', so the object is 2 to 7 cm across (1.5 to 6 cm in its narrowest direction): what
+/// Baxter's fingers hold. The pieces
+/// stay separate closed shells that intersect, as in those files; the whole stands on z = 0,
+/// centred over the origin in x and y. Same seed, same object.
+///
+/// ```
+/// use mesh_sampling::{shapes, MeshSurface, RepairOptions};
+/// let a = shapes::random_object(7);
+/// assert_eq!(a, shapes::random_object(7));
+/// assert_ne!(a, shapes::random_object(8));
+/// let mesh = MeshSurface::from_raw(a, &RepairOptions::default())?;
+/// assert!(mesh.is_closed());
+/// assert!(mesh.lowest_z().abs() < 1e-12);
+/// # Ok::<(), Box<dyn std::error::Error>>(())
+/// ```
+pub fn random_object(seed: u64) -> RawMesh {
+    use nalgebra::{Isometry3, Translation3, UnitQuaternion};
+    use rand::{Rng, SeedableRng};
+    let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(seed);
+    let pieces = rng.random_range(2..=5);
+    let mut out = RawMesh::default();
+    for _ in 0..pieces {
+        let piece = if rng.random_bool(0.5) {
+            let size = Vector3::from_fn(|_, _| rng.random_range(0.01..0.04));
+            cuboid(size)
+        } else {
+            let axes = Vector3::from_fn(|_, _| rng.random_range(0.005..0.02));
+            icosphere(1.0, 1).map(|mut m| {
+                for p in &mut m.positions {
+                    p.coords.component_mul_assign(&axes);
+                }
+                m
+            })
+        };
+        // Every size above is positive and finite, so the shapes exist.
+        let Ok(piece) = piece else { continue };
+        let axis = Vector3::from_fn(|_, _| rng.random_range(-1.0..1.0));
+        let angle = rng.random_range(0.0..TAU);
+        let rotation = UnitQuaternion::from_scaled_axis(axis.normalize() * angle);
+        let offset = Vector3::from_fn(|_, _| rng.random_range(-0.01..0.01));
+        out.append(piece.transformed(&Isometry3::from_parts(Translation3::from(offset), rotation)));
+    }
+    let (mut lo, mut hi) = (
+        Vector3::repeat(f64::INFINITY),
+        Vector3::repeat(f64::NEG_INFINITY),
+    );
+    for p in &out.positions {
+        lo = lo.inf(&p.coords);
+        hi = hi.sup(&p.coords);
+    }
+    let centre = (lo + hi) / 2.0;
+    out.translated(Vector3::new(-centre.x, -centre.y, -lo.z))
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -438,5 +495,26 @@ mod tests {
         assert!(revolve(&[[0.1, 0.0], [1.0, 0.0], [0.0, 1.0]], 8).is_err());
         assert!(revolve(&[[0.0, 0.0], [-1.0, 0.5], [0.0, 1.0]], 8).is_err());
         assert!(pawn(-1.0, 8).is_err());
+    }
+
+    #[test]
+    fn random_objects_stand_on_the_table_and_fit_the_fingers() {
+        use crate::{MeshSurface, RepairOptions};
+        for seed in 0..60 {
+            let raw = random_object(seed);
+            assert_eq!(raw, random_object(seed));
+            let mesh = MeshSurface::from_raw(raw, &RepairOptions::default()).unwrap();
+            assert!(mesh.is_closed(), "seed {seed}");
+            let bb = mesh.report().bounding_box;
+            assert!(
+                bb.min.z.abs() < 1e-12,
+                "seed {seed}: stands at {}",
+                bb.min.z
+            );
+            assert!((bb.min.x + bb.max.x).abs() < 1e-12 && (bb.min.y + bb.max.y).abs() < 1e-12);
+            let e = bb.max - bb.min;
+            assert!(e.max() > 0.015 && e.max() < 0.075, "seed {seed}: {e:?}");
+            assert!(e.min() > 0.01, "seed {seed}: {e:?}");
+        }
     }
 }
