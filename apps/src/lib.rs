@@ -54,6 +54,10 @@ enum Command {
     Pick(Box<cli::pick::Args>),
     /// The whole system with no files and no robot: a pawn and a cube, located, planned, picked and placed in simulation.
     Demo(cli::demo::Args),
+    /// One shard of a grasp dataset: planned grasps and candidates with every metric, as Parquet.
+    Batch(cli::batch::Args),
+    /// Seeded random test objects (unions of convex pieces) as OBJ files and a batch manifest.
+    GenerateObjects(cli::generate::Args),
 }
 
 fn run(cli: Cli) -> Result<(), AppError> {
@@ -66,6 +70,8 @@ fn run(cli: Cli) -> Result<(), AppError> {
         Command::Evaluate(args) => cli::evaluate::run(args),
         Command::Pick(args) => cli::pick::run(*args),
         Command::Demo(args) => cli::demo::run(args),
+        Command::Batch(args) => cli::batch::run(args),
+        Command::GenerateObjects(args) => cli::generate::run(args),
     }
 }
 

@@ -274,6 +274,50 @@ fn every_subcommand_with_defaults_on_every_fixture() {
     let out = dir.join("demo");
     let demo = run_bounded(&["demo", "--out", s(&out), "--quiet", "--json", s(&json)]);
     report.check("demo", "built-in scene", &demo, &json);
+    // `batch` takes folders: its defaults on the course and YCB folders, and on generated
+    // objects (one shard of ten, so that the run stays short).
+    for folder in ["course", "ycb"] {
+        let json = dir.join(format!("batch-{folder}.json"));
+        let meshes = Path::new(FIXTURES).join(folder);
+        let out = dir.join(format!("batch-{folder}"));
+        let run = run_bounded(&[
+            "batch",
+            "--meshes",
+            s(&meshes),
+            "--out",
+            s(&out),
+            "--quiet",
+            "--json",
+            s(&json),
+        ]);
+        report.check("batch", folder, &run, &json);
+    }
+    let generated = dir.join("generated");
+    let json = dir.join("generate.json");
+    let made = run_bounded(&[
+        "generate-objects",
+        "--out",
+        s(&generated),
+        "--quiet",
+        "--json",
+        s(&json),
+    ]);
+    report.check("generate-objects", "100 objects", &made, &json);
+    let json = dir.join("batch-generated.json");
+    let manifest = generated.join("manifest.jsonl");
+    let run = run_bounded(&[
+        "batch",
+        "--manifest",
+        s(&manifest),
+        "--out",
+        s(&dir.join("batch-generated")),
+        "--shard",
+        "0/10",
+        "--quiet",
+        "--json",
+        s(&json),
+    ]);
+    report.check("batch", "generated objects, shard 0/10", &run, &json);
 
     let next = AtomicUsize::new(0);
     let threads = std::thread::available_parallelism().map_or(2, |n| n.get().min(4));
@@ -322,6 +366,8 @@ fn every_subcommand_with_defaults_on_every_fixture() {
         "pick",
         "locate-cube",
         "demo",
+        "batch",
+        "generate-objects",
     ] {
         let t = &tallies[command];
         assert!(t.ok > 0, "{command} never exited 0");

@@ -101,18 +101,6 @@ pub struct DemoJson {
 /// The metric the demo ranks both objects by (the course's).
 const DEMO_METRIC: &str = "robust-force-closure";
 
-/// A mesh as OBJ text (metres, frame O; 1-based indices).
-fn obj_text(mesh: &MeshSurface) -> String {
-    let mut s = String::new();
-    for p in mesh.vertices() {
-        let _ = writeln!(s, "v {} {} {}", p.x, p.y, p.z);
-    }
-    for t in mesh.triangles() {
-        let _ = writeln!(s, "f {} {} {}", t[0] + 1, t[1] + 1, t[2] + 1);
-    }
-    s
-}
-
 fn write(path: &Path, bytes: &[u8], files: &mut Vec<String>) -> Result<(), AppError> {
     std::fs::write(path, bytes)
         .map_err(|e| AppError::Failure(format!("cannot write {}: {e}", path.display())))?;
@@ -157,7 +145,12 @@ pub fn run(args: Args) -> Result<(), AppError> {
     let pawn = &demo.pawn;
     write(
         &args.out.join("pawn.obj"),
-        obj_text(&pawn.mesh).as_bytes(),
+        mesh_sampling::RawMesh::new(
+            pawn.mesh.vertices().to_vec(),
+            pawn.mesh.triangles().to_vec(),
+        )
+        .to_obj()
+        .as_bytes(),
         &mut files,
     )?;
     write(

@@ -1,10 +1,12 @@
 //! The grasp subcommands `plan`, `score` and `compare`, and what they share: mesh loading,
 //! the contact-model flags, JSON output and progress bars.
 
+pub mod batch;
 pub mod choices;
 pub mod compare;
 pub mod demo;
 pub mod evaluate;
+pub mod generate;
 pub mod json;
 pub mod pick;
 pub mod plan;

@@ -87,15 +87,8 @@ pub fn tmp(name: &str) -> PathBuf {
 
 /// Writes a procedural mesh as OBJ (the CLI reads files).
 pub fn write_obj(raw: &RawMesh, name: &str) -> PathBuf {
-    let mut s = String::new();
-    for p in &raw.positions {
-        s.push_str(&format!("v {} {} {}\n", p.x, p.y, p.z));
-    }
-    for t in &raw.triangles {
-        s.push_str(&format!("f {} {} {}\n", t[0] + 1, t[1] + 1, t[2] + 1));
-    }
     let path = tmp(name);
-    std::fs::write(&path, s).unwrap();
+    std::fs::write(&path, raw.to_obj()).unwrap();
     path
 }
 
