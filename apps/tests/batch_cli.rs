@@ -142,6 +142,13 @@ fn bad_input_is_named_and_exits_2() {
         assert_eq!(code, 2, "{extra:?}: {err}");
         assert!(err.contains(says), "{extra:?}: {err}");
     }
+    let missing = dir.join("missing.jsonl");
+    let (code, _, err) = run(&["batch", "--manifest", s(&missing), "--out", s(&out)], &[]);
+    assert_eq!(code, 2, "{err}");
+    assert!(
+        err.contains("cannot read") && err.contains("missing.jsonl"),
+        "{err}"
+    );
     let bad = dir.join("bad.jsonl");
     std::fs::write(&bad, "{\"mesh\": \"a.obj\"}\n{\"mesh\": 1}\n").unwrap();
     let (code, _, err) = run(&["batch", "--manifest", s(&bad), "--out", s(&out)], &[]);

@@ -56,9 +56,13 @@ pub enum DatasetError {
 }
 
 impl DatasetError {
-    /// Whether the error is the caller's input (a parameter, the object list) rather than the
-    /// machine (files that cannot be written).
+    /// Whether the error is the caller's input (a parameter, an object list or folder that
+    /// cannot be read) rather than the machine (files that cannot be written).
     pub fn is_bad_input(&self) -> bool {
-        !matches!(self, Self::Io { .. } | Self::Parquet { .. })
+        match self {
+            Self::Io { action, .. } => matches!(*action, "read" | "list"),
+            Self::Parquet { .. } => false,
+            _ => true,
+        }
     }
 }
