@@ -180,12 +180,29 @@ fn existing(parquet: &Path, manifest: &Path, config_sha256: &str) -> Option<Shar
     (m.config_sha256 == config_sha256).then_some(m)
 }
 
+/// Removes what a killed earlier worker of `shard` left: its hidden temporary files (a shard
+/// is retried only after its worker died, so none of them is still being written).
+fn remove_stale_temporaries(out: &Path, shard: Shard) {
+    let prefix = format!(".{}.", shard.file_stem());
+    let Ok(entries) = std::fs::read_dir(out) else {
+        return;
+    };
+    for e in entries.flatten() {
+        let name = e.file_name().to_string_lossy().into_owned();
+        if name.starts_with(&prefix) && name.ends_with(".tmp") {
+            // Best effort: a file that cannot be removed is only litter, never read.
+            let _ = std::fs::remove_file(e.path());
+        }
+    }
+}
+
 /// Labels `shard`'s objects of `objects` under `cfg` into `out` (created if missing):
 /// `shard-IIIII-of-NNNNN.parquet` and its `.manifest.json`. Objects are labelled a chunk at
 /// a time in parallel (results in object order), each chunk's rows appended to the file
 /// before the next starts; `progress(done, total)` is called after each chunk. The files are
-/// written under temporary names and renamed, the manifest last, so a killed worker leaves
-/// no partial shard; when both exist for the same configuration the shard is skipped.
+/// written under hidden temporary names and renamed, the manifest last, so a killed worker
+/// leaves no partial shard (the next run of the shard removes its temporaries); when both
+/// exist for the same configuration the shard is skipped.
 ///
 /// # Errors
 /// [`DatasetError`] for a configuration refused up front, or files that cannot be written;
@@ -205,6 +222,7 @@ pub fn run_shard(
         return Ok(ShardOutcome::Skipped(m));
     }
     std::fs::create_dir_all(out).map_err(io("create", out))?;
+    remove_stale_temporaries(out, shard);
     let tmp = |p: &Path| {
         let name = p
             .file_name()

@@ -205,8 +205,13 @@ fn a_written_shard_is_skipped_and_another_configuration_rewrites_it() {
     let specs = objects(&dir)[..1].to_vec();
     let mut cfg = config();
     let out = dir.join("out");
+    // What a worker killed mid-write leaves: a hidden temporary file, removed by the next run.
+    std::fs::create_dir_all(&out).unwrap();
+    let stale = out.join(".shard-00000-of-00001.parquet.99999.tmp");
+    std::fs::write(&stale, "partial").unwrap();
     let first = run_shard(&specs, Shard::whole(), &cfg, &out, &|_, _| {}).unwrap();
     assert!(matches!(first, ShardOutcome::Written(_)));
+    assert!(!stale.exists());
     let again = run_shard(&specs, Shard::whole(), &cfg, &out, &|_, _| {}).unwrap();
     assert_eq!(again, ShardOutcome::Skipped(first.manifest().clone()));
     cfg.seed = 8;
