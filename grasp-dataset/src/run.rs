@@ -6,12 +6,13 @@
 use std::path::{Path, PathBuf};
 use std::time::Instant;
 
-use grasp_planner::{LABEL_PFC, LabelConfig, PlanConfig};
+use grasp_planner::{LabelConfig, PFC_NAME, PlanConfig};
 use grasp_sim::{ColliderChoice, Protocol};
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 use sha2::{Digest, Sha256};
 
+use crate::rows::hex;
 use crate::{DatasetError, ObjectSpec, ParquetSink, Shard, label_object};
 
 /// Everything that decides a batch's rows.
@@ -80,13 +81,9 @@ impl BatchConfig {
     /// The score columns of the rows: grasp-metrics' names, then `pfc`.
     pub fn metric_columns() -> Vec<&'static str> {
         let mut m = grasp_metrics::Metric::NAMES.to_vec();
-        m.push(LABEL_PFC);
+        m.push(PFC_NAME);
         m
     }
-}
-
-fn hex(bytes: &[u8]) -> String {
-    bytes.iter().map(|b| format!("{b:02x}")).collect()
 }
 
 /// One object's line in a shard manifest.

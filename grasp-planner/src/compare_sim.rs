@@ -2,13 +2,13 @@
 //! [`Comparison`] planned is simulated once, and each metric's scores of those grasps are
 //! correlated with their success rates.
 
-use grasp_metrics::GraspMetric;
 use grasp_sim::{
     ColliderChoice, ColliderKind, DecompositionReport, ObjectModel, Protocol, RankCorrelation,
     SimGrasp, TrialSummary, simulate, spearman,
 };
 use mesh_sampling::MeshSurface;
 
+use crate::judge::rankable_goodness;
 use crate::{Comparison, JudgeError, PlanConfig, sub_seed};
 
 /// What [`simulate_comparison`] found.
@@ -70,9 +70,10 @@ pub fn simulate_comparison(
                 .iter()
                 .zip(&distinct)
                 .filter_map(|(&i, s)| {
-                    let g = scores[i][k].map_or(f64::NEG_INFINITY, |v| metric.goodness(v));
-                    // Failures rank below every real score but stay finite for the ranks.
-                    Some((if g.is_finite() { g } else { f64::MIN }, s.success_rate()?))
+                    Some((
+                        rankable_goodness(Some(metric), scores[i][k]),
+                        s.success_rate()?,
+                    ))
                 })
                 .unzip();
             let n = goodness.len();

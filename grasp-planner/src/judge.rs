@@ -11,14 +11,23 @@ use grasp_sim::{
 use mesh_sampling::MeshSurface;
 
 use crate::Placement;
-use crate::pfc::{HoldModel, PoseNoise, pfc};
+use crate::label::{grasp_scores, score_names};
+use crate::pfc::{HoldModel, PoseNoise};
 use crate::{
     CandidatePool, PlanConfig, PlanError, PlannedGrasp, all_metrics, scorers, spread_pool, sub_seed,
 };
 
-/// The name [`judge`] reports the probability of force closure under ([`crate::pfc`]) by,
-/// beside grasp-metrics' [`Metric::NAMES`].
-pub const PFC_NAME: &str = "pfc";
+/// A score's goodness under `metric` (higher is better; the score itself without a metric,
+/// as for pfc) for rank correlations: a failed or infinite score ranks below every real one
+/// but stays finite for the rank arithmetic.
+pub(crate) fn rankable_goodness(metric: Option<&Metric>, score: Option<f64>) -> f64 {
+    let g = match (score, metric) {
+        (Some(s), Some(m)) => m.goodness(s),
+        (Some(s), None) => s,
+        (None, _) => f64::NEG_INFINITY,
+    };
+    if g.is_finite() { g } else { f64::MIN }
+}
 
 /// How [`judge`] draws, scores and simulates.
 #[derive(Debug, Clone, PartialEq)]
@@ -90,7 +99,7 @@ pub struct JudgedCandidate {
     /// failed on this grasp).
     pub scores: Vec<Option<f64>>,
     /// Goodness per metric, higher better for every metric ([`GraspMetric::goodness`]; the
-    /// probability itself for [`PFC_NAME`]), a failed score `f64::MIN` so that it ranks last
+    /// probability itself for [`crate::PFC_NAME`]), a failed score `f64::MIN` so that it ranks last
     /// and the rank arithmetic stays finite.
     pub goodness: Vec<f64>,
     /// The trials.
@@ -114,7 +123,7 @@ pub struct MetricVerdict {
 /// Everything [`judge`] found.
 #[derive(Debug, Clone)]
 pub struct Judgement {
-    /// The metrics' names: every grasp-metrics metric ([`Metric::NAMES`]), then [`PFC_NAME`].
+    /// The metrics' names: every grasp-metrics metric ([`Metric::NAMES`]), then [`crate::PFC_NAME`].
     pub metrics: Vec<&'static str>,
     /// The candidates whose trials had a valid outcome, best first under the ranking metric.
     pub candidates: Vec<JudgedCandidate>,
@@ -205,34 +214,21 @@ fn judge_placed(
         mass_kg: jc.mass_kg,
         ..HoldModel::new(object.p_OC())
     };
-    let goodness_of = |k: usize, s: Option<f64>| -> f64 {
-        // Failures rank below every real score but must stay finite for the rank arithmetic.
-        let g = match (s, metrics.get(k)) {
-            (Some(s), Some(m)) => m.goodness(s),
-            (Some(s), None) => s,
-            (None, _) => f64::NEG_INFINITY,
-        };
-        if g.is_finite() { g } else { f64::MIN }
-    };
     let mut candidates = Vec::new();
     for (i, grasp) in spread_pool(mesh, cfg, jc.candidates, jc.pool)?
         .into_iter()
         .enumerate()
     {
-        let mut scores: Vec<Option<f64>> = scorers
-            .iter()
-            .map(|s| s.score(&grasp.candidate, mesh).ok())
-            .collect();
-        let p = pfc(
+        let scores = grasp_scores(
             mesh,
-            &grasp.X_OG,
+            &grasp,
+            &scorers,
             &cfg.gripper,
             &hold_model,
             &jc.noise,
             jc.pfc_samples,
-            sub_seed(cfg.seed, 3),
+            cfg.seed,
         )?;
-        scores.push(Some(p.probability()));
         let sim_grasp = SimGrasp::new(grasp.X_OG, grasp.candidate.width)?;
         let simulated = simulate(
             &sim_grasp,
@@ -245,7 +241,7 @@ fn judge_placed(
             let goodness = scores
                 .iter()
                 .enumerate()
-                .map(|(k, &s)| goodness_of(k, s))
+                .map(|(k, &s)| rankable_goodness(metrics.get(k), s))
                 .collect();
             candidates.push(JudgedCandidate {
                 grasp,
@@ -259,8 +255,7 @@ fn judge_placed(
         .iter()
         .filter_map(|c| c.simulated.success_rate())
         .collect();
-    let mut names: Vec<&'static str> = metrics.iter().map(|m| m.name()).collect();
-    names.push(PFC_NAME);
+    let names = score_names(&metrics);
     let verdicts = (0..names.len())
         .map(|k| -> Result<MetricVerdict, JudgeError> {
             let g: Vec<f64> = candidates.iter().map(|c| c.goodness[k]).collect();

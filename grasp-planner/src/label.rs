@@ -15,8 +15,47 @@ use crate::{
     all_metrics, plan, scorers, spread_pool, sub_seed,
 };
 
-/// The name of the [`crate::pfc`] column beside grasp-metrics' [`Metric::NAMES`].
-pub const LABEL_PFC: &str = "pfc";
+/// The name the probability of force closure ([`crate::pfc`]) is reported under, beside
+/// grasp-metrics' [`Metric::NAMES`], by [`label`] and `judge`.
+pub const PFC_NAME: &str = "pfc";
+
+/// The score columns of `metrics` then [`PFC_NAME`]: the order of [`grasp_scores`].
+pub(crate) fn score_names(metrics: &[Metric]) -> Vec<&'static str> {
+    let mut names: Vec<&'static str> = metrics.iter().map(|m| m.name()).collect();
+    names.push(PFC_NAME);
+    names
+}
+
+/// A grasp's score under each of `scorers` (`None` where one failed), then its probability of
+/// force closure at `g.X_OG` (`samples` poses seeded `sub_seed(seed, 3)`): one row of
+/// [`label`]'s and `judge`'s scores.
+#[allow(clippy::too_many_arguments)]
+pub(crate) fn grasp_scores(
+    mesh: &MeshSurface,
+    g: &PlannedGrasp,
+    scorers: &[crate::Scorer],
+    gripper: &gripper_collision::ParallelGripper,
+    hold: &HoldModel,
+    noise: &PoseNoise,
+    samples: usize,
+    seed: u64,
+) -> Result<Vec<Option<f64>>, PlanError> {
+    let mut scores: Vec<Option<f64>> = scorers
+        .iter()
+        .map(|s| s.score(&g.candidate, mesh).ok())
+        .collect();
+    let p = pfc(
+        mesh,
+        &g.X_OG,
+        gripper,
+        hold,
+        noise,
+        samples,
+        sub_seed(seed, 3),
+    )?;
+    scores.push(Some(p.probability()));
+    Ok(scores)
+}
 
 /// How [`label`] draws and scores.
 #[derive(Debug, Clone, PartialEq)]
@@ -59,7 +98,7 @@ pub struct LabelledGrasp {
 /// What [`label`] found for one object.
 #[derive(Debug, Clone)]
 pub struct Labels {
-    /// The score columns: [`Metric::NAMES`], then [`LABEL_PFC`].
+    /// The score columns: [`Metric::NAMES`], then [`PFC_NAME`].
     pub metrics: Vec<&'static str>,
     /// The planned grasps (best first), then the candidates (best first under the
     /// configuration's metric).
@@ -127,20 +166,16 @@ pub fn label(mesh: &MeshSurface, cfg: &PlanConfig, lc: &LabelConfig) -> Result<L
     let labelled = grasps
         .into_par_iter()
         .map(|(planned_rank, g)| {
-            let mut scores: Vec<Option<f64>> = scorers
-                .iter()
-                .map(|s| s.score(&g.candidate, mesh_T).ok())
-                .collect();
-            let p = pfc(
+            let scores = grasp_scores(
                 mesh_T,
-                &g.X_OG,
+                &g,
+                &scorers,
                 &cfg.gripper,
                 &hold,
                 &lc.noise,
                 lc.pfc_samples,
-                sub_seed(cfg.seed, 3),
+                cfg.seed,
             )?;
-            scores.push(Some(p.probability()));
             Ok(LabelledGrasp {
                 planned_rank,
                 grasp: g.transformed(&X_OT),
@@ -148,10 +183,8 @@ pub fn label(mesh: &MeshSurface, cfg: &PlanConfig, lc: &LabelConfig) -> Result<L
             })
         })
         .collect::<Result<Vec<_>, PlanError>>()?;
-    let mut names: Vec<&'static str> = metrics.iter().map(|m| m.name()).collect();
-    names.push(LABEL_PFC);
     Ok(Labels {
-        metrics: names,
+        metrics: score_names(&metrics),
         grasps: labelled,
         plan: result,
         X_TO,
@@ -180,7 +213,7 @@ mod tests {
         };
         let l = label(&mesh, &cfg, &lc).unwrap();
         assert_eq!(l.metrics.len(), Metric::NAMES.len() + 1);
-        assert_eq!(*l.metrics.last().unwrap(), LABEL_PFC);
+        assert_eq!(*l.metrics.last().unwrap(), PFC_NAME);
         let planned = l.plan.grasps.len();
         assert!(planned > 0);
         for (i, g) in l.grasps.iter().enumerate() {

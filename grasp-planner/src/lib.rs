@@ -97,10 +97,8 @@ pub use jaws::{
     PRESS_RAYS_ALONG, PadContact, PadGrip, close_jaws, press_pads,
 };
 #[cfg(feature = "sim")]
-pub use judge::{
-    JudgeConfig, JudgeError, JudgedCandidate, Judgement, MetricVerdict, PFC_NAME, judge,
-};
-pub use label::{LABEL_PFC, LabelConfig, LabelledGrasp, Labels, label};
+pub use judge::{JudgeConfig, JudgeError, JudgedCandidate, Judgement, MetricVerdict, judge};
+pub use label::{LabelConfig, LabelledGrasp, Labels, PFC_NAME, label};
 pub use pfc::{Hold, HoldFailure, HoldModel, Pfc, PoseNoise, hold, pfc, pfc_reaching};
 pub use plan::{plan, plan_with};
 pub use progress::{NoProgress, Progress};
