@@ -104,7 +104,8 @@ pub fn object_seed(run_seed: u64, mesh_sha256: &[u8; 32]) -> u64 {
     sub_seed(run_seed, u64::from_le_bytes(first))
 }
 
-fn hex(bytes: &[u8]) -> String {
+/// Lowercase hex of a digest (the rows' and the manifests' SHA-256 spelling).
+pub(crate) fn hex(bytes: &[u8]) -> String {
     bytes.iter().map(|b| format!("{b:02x}")).collect()
 }
 
