@@ -152,9 +152,10 @@ fn build_sim(cli: &Cli, objects: &[SceneObject]) -> Result<SimBaxter, String> {
         .table_z
         .unwrap_or(if lowest.is_finite() { lowest } else { -0.2 });
     // The node applies Baxter's wall-clock command timeout itself.
-    let (lo, hi) = cli.fingers.range();
-    let (fingers, _) =
-        grasp_planner::gripper_with(lo, hi, lo, hi).map_err(|e| format!("--fingers: {e}"))?;
+    let fingers = cli
+        .fingers
+        .gripper()
+        .map_err(|e| format!("--fingers: {e}"))?;
     let config = SimConfig {
         command_timeout_s: None,
         table_top_z: table_z,

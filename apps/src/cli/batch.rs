@@ -112,11 +112,9 @@ pub fn run(args: Args) -> Result<(), AppError> {
     }
     .map_err(dataset_error)?;
     let mut cfg = BatchConfig::new(format!("baxter-grasp {}", env!("CARGO_PKG_VERSION")));
-    let (lo, hi) = args.fingers.range();
-    let (fingers, _) = grasp_planner::gripper_with(lo, hi, lo, hi)
-        .map_err(|e| AppError::BadInput(plan_error_message(&e)))?;
-    cfg.plan = grasp_planner::PlanConfig::physical_with(fingers)
-        .map_err(|e| AppError::BadInput(plan_error_message(&e)))?;
+    let bad = |e: grasp_planner::PlanError| AppError::BadInput(plan_error_message(&e));
+    cfg.plan = grasp_planner::PlanConfig::physical_with(args.fingers.gripper().map_err(bad)?)
+        .map_err(bad)?;
     cfg.label.candidates = args.candidates;
     cfg.label.pfc_samples = args.pfc_samples;
     cfg.seed = args.seed;

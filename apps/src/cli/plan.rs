@@ -181,6 +181,16 @@ impl Fingers {
         }
     }
 
+    /// Baxter's gripper with these fingers: grasp-planner's model of their opening
+    /// ([`grasp_planner::gripper_with`] over [`Fingers::range`]).
+    ///
+    /// # Errors
+    /// The planner's refusal of the range (none for the two finger sets).
+    pub fn gripper(self) -> Result<gripper_collision::ParallelGripper, PlanError> {
+        let (lo, hi) = self.range();
+        grasp_planner::gripper_with(lo, hi, lo, hi).map(|(g, _)| g)
+    }
+
     /// Its name on the command line and in JSON.
     pub fn name(self) -> &'static str {
         match self {
@@ -402,8 +412,7 @@ pub fn config(
             (cfg, widened)
         }
         ProfileArg::Physical => {
-            let (lo, hi) = pa.fingers.range();
-            let (fingers, _) = grasp_planner::gripper_with(lo, hi, lo, hi).map_err(bad)?;
+            let fingers = pa.fingers.gripper().map_err(bad)?;
             let mut cfg = PlanConfig::physical_with(fingers).map_err(bad)?;
             if let Some(a) = metric {
                 cfg.metric = metric_of(a)?;
