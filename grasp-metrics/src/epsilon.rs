@@ -2,10 +2,11 @@
 
 use nalgebra::Vector6;
 
+use crate::cayley::pair_hull;
 use crate::closure::rank6;
 use crate::error::MetricError;
 use crate::grasp::{ContactGrasp, generator_columns};
-use crate::hull::{COPLANAR_TOLERANCE, ConvexHull6};
+use crate::hull::{COPLANAR_TOLERANCE, ConvexHull6, HullSummary};
 
 /// The L-infinity hull sums one generator per contact; it refuses more candidate points.
 pub const MAX_MINKOWSKI_POINTS: usize = 1 << 16;
@@ -34,11 +35,14 @@ pub struct Epsilon {
     pub signed_distance: f64,
     /// The nearest facet's outward unit normal: the wrench direction the grasp resists worst.
     pub worst_direction: Option<Vector6<f64>>,
-    /// Number of (simplicial) facets of the hull.
+    /// Number of (simplicial) facets of the hull it was computed on: for the L-infinity epsilon
+    /// of two contacts, of the Cayley polytope of the two contacts' sets (see [`epsilon_linf`]).
     pub facets: usize,
-    /// Number of input points that are hull vertices.
+    /// Number of those facets' vertices (points of the two contacts' sets for the Cayley
+    /// polytope).
     pub vertices: usize,
-    /// Number of points the hull was built from.
+    /// Number of points whose hull the epsilon is of (for the L-infinity epsilon, the points of
+    /// the Minkowski sum, however the hull was computed).
     pub points: usize,
     /// Rank of the generator set.
     pub rank: usize,
@@ -68,10 +72,14 @@ pub struct Epsilon {
 /// ```
 pub fn epsilon_of_points(points: &[Vector6<f64>], rho: f64) -> Result<Epsilon, MetricError> {
     let hull = ConvexHull6::new(points)?;
+    Ok(epsilon_from(points, hull.summary(), rho))
+}
+
+/// The epsilon of `points` from a summary of their hull, however it was computed.
+fn epsilon_from(points: &[Vector6<f64>], hull: HullSummary, rho: f64) -> Epsilon {
     let rank = rank6(points);
     let scale = points.iter().fold(0.0f64, |m, p| m.max(p.norm()));
-    let nearest = hull.nearest_facet();
-    let signed_distance = hull.min_offset();
+    let signed_distance = hull.signed_distance;
     let status = if rank < 6 {
         EpsilonStatus::Degenerate
     } else if signed_distance > 10.0 * COPLANAR_TOLERANCE * scale {
@@ -79,7 +87,7 @@ pub fn epsilon_of_points(points: &[Vector6<f64>], rho: f64) -> Result<Epsilon, M
     } else {
         EpsilonStatus::NotForceClosure
     };
-    Ok(Epsilon {
+    Epsilon {
         status,
         epsilon: if status == EpsilonStatus::ForceClosure {
             signed_distance
@@ -87,14 +95,14 @@ pub fn epsilon_of_points(points: &[Vector6<f64>], rho: f64) -> Result<Epsilon, M
             0.0
         },
         signed_distance,
-        worst_direction: nearest.map(|f| f.normal),
-        facets: hull.facets().len(),
-        vertices: hull.vertices().len(),
+        worst_direction: hull.worst_direction,
+        facets: hull.facets,
+        vertices: hull.vertices,
         points: points.len(),
         rank,
-        joggled: hull.joggled(),
+        joggled: hull.joggled,
         rho,
-    })
+    }
 }
 
 /// The exact Ferrari-Canny epsilon (L1 version): the radius of the largest origin-centred ball
@@ -117,6 +125,11 @@ pub fn epsilon_l1(grasp: &ContactGrasp) -> Result<Epsilon, MetricError> {
 /// [`epsilon_linf_with`]`(grasp, false)` gives the literal sum `conv(sum_i W_i)` (every contact
 /// pushing with exactly 1 N), which is degenerate for every antipodal two-finger grasp: both
 /// normal forces are fixed, so the net force along the contact line is always 0.
+///
+/// For two contacts the hull is computed on their Cayley polytope `conv(A x {0} u B x {1})` in
+/// R^7, whose facets meeting both ends are the sum's facets lifted: the same epsilon and worst
+/// direction (tested against the sum's own hull) from 34 points instead of 289 and about a
+/// tenth of the simplices. More contacts take the hull of the sum itself.
 ///
 /// # Errors
 /// As [`epsilon_linf_with`].
@@ -149,16 +162,25 @@ pub fn epsilon_linf_with(
             });
         }
     }
+    let sets: Vec<Vec<Vector6<f64>>> = gens
+        .chunks_exact(per)
+        .map(|chunk| {
+            let mut members = chunk.to_vec();
+            if include_origin {
+                members.push(Vector6::zeros());
+            }
+            members
+        })
+        .collect();
     let mut sums = vec![Vector6::zeros()];
-    for chunk in gens.chunks_exact(per) {
-        let mut members: Vec<Vector6<f64>> = chunk.to_vec();
-        if include_origin {
-            members.push(Vector6::zeros());
-        }
+    for members in &sets {
         sums = sums
             .iter()
             .flat_map(|s| members.iter().map(move |g| s + g))
             .collect();
     }
-    epsilon_of_points(&sums, grasp.rho())
+    match sets.as_slice() {
+        [a, b] => Ok(epsilon_from(&sums, pair_hull(a, b)?, grasp.rho())),
+        _ => epsilon_of_points(&sums, grasp.rho()),
+    }
 }

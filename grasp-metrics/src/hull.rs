@@ -34,7 +34,6 @@ pub const COPLANAR_TOLERANCE: f64 = 1e-11;
 /// Relative span gain below which the points are affinely degenerate.
 pub const AFFINE_TOLERANCE: f64 = 1e-9;
 
-const D: usize = 6;
 const NONE: usize = usize::MAX;
 
 /// One facet of a [`ConvexHull6`]: a 5-simplex on the hull boundary.
@@ -83,46 +82,18 @@ impl ConvexHull6 {
     /// [`MetricError::NonFinitePoint`] for a NaN or infinite coordinate;
     /// [`MetricError::Numerical`] if even the joggled rebuilds fail (not observed in testing).
     pub fn new(points: &[Vector6<f64>]) -> Result<Self, MetricError> {
-        for (index, p) in points.iter().enumerate() {
-            if !p.iter().all(|v| v.is_finite()) {
-                return Err(MetricError::NonFinitePoint {
-                    index,
-                    point: (*p).into(),
-                });
-            }
-        }
+        check_finite(points)?;
         let scale = points.iter().fold(0.0f64, |m, p| m.max(p.norm()));
-        if points.len() < D + 1 || scale == 0.0 {
+        if points.len() < 7 || scale == 0.0 {
             return Ok(Self::flat(0));
         }
-        let pts: Vec<[f64; D]> = points
+        let pts: Vec<[f64; 6]> = points
             .iter()
             .map(|p| std::array::from_fn(|i| p[i] / scale))
             .collect();
-        let mut builder = Builder::default();
-        match builder.build(&pts) {
-            Ok(dim) if dim < D => return Ok(Self::flat(dim)),
-            Ok(_) if builder.verify(&pts) => return Ok(builder.finish(pts.len(), scale, false)),
-            _ => {}
-        }
-        let mut rng = ChaCha8Rng::seed_from_u64(0);
-        for amplitude in [1e-10, 1e-9, 1e-8] {
-            let joggled: Vec<[f64; D]> = pts
-                .iter()
-                .map(|p| std::array::from_fn(|i| p[i] + amplitude * rng.random_range(-1.0..1.0)))
-                .collect();
-            let mut builder = Builder::default();
-            match builder.build(&joggled) {
-                Ok(dim) if dim < D => return Ok(Self::flat(dim)),
-                Ok(_) if builder.verify(&joggled) => {
-                    builder.refit(&pts);
-                    return Ok(builder.finish(pts.len(), scale, true));
-                }
-                _ => {}
-            }
-        }
-        Err(MetricError::Numerical {
-            reason: "convex hull construction failed even on joggled points".into(),
+        Ok(match construct(&pts)? {
+            Construction::Flat(dim) => Self::flat(dim),
+            Construction::Built(builder, joggled) => builder.finish(pts.len(), scale, joggled),
         })
     }
 
@@ -171,6 +142,17 @@ impl ConvexHull6 {
             })
     }
 
+    /// What the epsilon needs of this hull.
+    pub(crate) fn summary(&self) -> HullSummary {
+        HullSummary {
+            signed_distance: self.min_offset(),
+            worst_direction: self.nearest_facet().map(|f| f.normal),
+            facets: self.facets.len(),
+            vertices: self.vertices.len(),
+            joggled: self.joggled,
+        }
+    }
+
     /// The support function `h(u) = max_i u . p_i` of the hull in direction `u` (any length).
     pub fn support(points: &[Vector6<f64>], u: &Vector6<f64>) -> f64 {
         points
@@ -180,15 +162,60 @@ impl ConvexHull6 {
     }
 }
 
+/// What an epsilon needs of a hull, however it was computed ([`ConvexHull6::summary`], or the
+/// Cayley polytope of two sets in [`crate::cayley`]).
+#[derive(Debug, Clone, PartialEq)]
+pub(crate) struct HullSummary {
+    /// The smallest facet offset (`-inf` with no facets).
+    pub signed_distance: f64,
+    /// That facet's outward unit normal (the first of equal offsets).
+    pub worst_direction: Option<Vector6<f64>>,
+    /// Simplicial facets.
+    pub facets: usize,
+    /// Input points that are vertices of those facets.
+    pub vertices: usize,
+    /// Whether the hull needed the joggled rebuild.
+    pub joggled: bool,
+}
+
+impl HullSummary {
+    /// The summary of a hull with no facets.
+    pub(crate) fn flat() -> Self {
+        Self {
+            signed_distance: f64::NEG_INFINITY,
+            worst_direction: None,
+            facets: 0,
+            vertices: 0,
+            joggled: false,
+        }
+    }
+}
+
+/// [`MetricError::NonFinitePoint`] for the first point with a NaN or infinite coordinate, indexed
+/// in iteration order.
+pub(crate) fn check_finite<'a>(
+    points: impl IntoIterator<Item = &'a Vector6<f64>>,
+) -> Result<(), MetricError> {
+    for (index, p) in points.into_iter().enumerate() {
+        if !p.iter().all(|v| v.is_finite()) {
+            return Err(MetricError::NonFinitePoint {
+                index,
+                point: (*p).into(),
+            });
+        }
+    }
+    Ok(())
+}
+
 #[derive(Debug, Clone)]
-struct Facet {
-    v: [usize; D],
+pub(crate) struct Facet<const D: usize> {
+    pub(crate) v: [usize; D],
     nb: [usize; D],
     /// The slot of this facet in each neighbour's `nb`, so `verify` needs no search.
     ns: [u8; D],
-    n: [f64; D],
-    b: f64,
-    alive: bool,
+    pub(crate) n: [f64; D],
+    pub(crate) b: f64,
+    pub(crate) alive: bool,
     /// First and last point of the conflict list (`NONE` when empty), linked through
     /// [`Builder::next_outside`]: one flat array instead of a `Vec` per facet.
     out_head: usize,
@@ -201,9 +228,12 @@ struct Facet {
     dist: f64,
 }
 
-#[derive(Debug, Default)]
-struct Builder {
-    facets: Vec<Facet>,
+/// Quickhull in `D` dimensions on points already scaled to at most unit norm; [`construct`]
+/// runs it (with the joggled retries), [`ConvexHull6`] and the two-set Minkowski sum's Cayley
+/// hull (`D = 7`, [`crate::cayley`]) read its facets.
+#[derive(Debug)]
+pub(crate) struct Builder<const D: usize> {
+    pub(crate) facets: Vec<Facet<D>>,
     interior: [f64; D],
     epoch: u64,
     /// The next point in the same conflict list, per input point.
@@ -223,15 +253,13 @@ struct SubRidge {
     stamp: u32,
 }
 
-/// The key of a set of four vertices when there are more than 128 points (with at most 128, the
-/// key is a bit mask): the sorted indices packed in 32 bits each (the caller ensures they fit).
-fn sorted_key(mut k: [usize; 4]) -> u128 {
-    for (i, j) in [(0, 1), (2, 3), (0, 2), (1, 3), (1, 2)] {
-        if k[i] > k[j] {
-            k.swap(i, j);
-        }
-    }
-    k.iter().fold(0u128, |m, &x| m << 32 | x as u128)
+/// The key of a sub-ridge's `D - 2` vertices when there are more than 128 points (with at most
+/// 128, the key is a bit mask): the sorted indices packed in `128 / (D - 2)` bits each (the
+/// caller ensures they fit).
+fn sorted_key(k: &mut [usize]) -> u128 {
+    k.sort_unstable();
+    let bits = 128 / k.len() as u32;
+    k.iter().fold(0u128, |m, &x| m << bits | x as u128)
 }
 
 fn hash_key(k: u128, mask: usize) -> usize {
@@ -242,15 +270,21 @@ fn hash_key(k: u128, mask: usize) -> usize {
 #[derive(Debug)]
 struct BuildFailure;
 
-fn dot(a: &[f64; D], b: &[f64; D]) -> f64 {
+fn dot<const D: usize>(a: &[f64; D], b: &[f64; D]) -> f64 {
     a.iter().zip(b).map(|(x, y)| x * y).sum()
 }
 
-/// The unit normal and offset of the hyperplane through six points, oriented so that `interior`
+/// The unit normal and offset of the hyperplane through `D` points, oriented so that `interior`
 /// is strictly beneath; `None` if the points are affinely dependent.
-fn hyperplane(pts: &[[f64; D]], v: &[usize; D], interior: &[f64; D]) -> Option<([f64; D], f64)> {
+fn hyperplane<const D: usize>(
+    pts: &[[f64; D]],
+    v: &[usize; D],
+    interior: &[f64; D],
+) -> Option<([f64; D], f64)> {
     let p0 = &pts[v[0]];
-    let mut a = [[0.0; D]; D - 1];
+    // Rows 0..D-1 hold the edge vectors; the last row is unused (stable Rust has no `D - 1`
+    // array length in a generic).
+    let mut a = [[0.0; D]; D];
     for (row, &vi) in a.iter_mut().zip(&v[1..]) {
         for (c, x) in row.iter_mut().enumerate() {
             *x = pts[vi][c] - p0[c];
@@ -260,7 +294,7 @@ fn hyperplane(pts: &[[f64; D]], v: &[usize; D], interior: &[f64; D]) -> Option<(
     let mut perm: [usize; D] = std::array::from_fn(|i| i);
     for r in 0..D - 1 {
         let (mut bi, mut bj, mut bv) = (r, r, 0.0f64);
-        for (i, row) in a.iter().enumerate().skip(r) {
+        for (i, row) in a.iter().enumerate().take(D - 1).skip(r) {
             for (j, x) in row.iter().enumerate().skip(r) {
                 if x.abs() > bv {
                     (bi, bj, bv) = (i, j, x.abs());
@@ -276,7 +310,7 @@ fn hyperplane(pts: &[[f64; D]], v: &[usize; D], interior: &[f64; D]) -> Option<(
         }
         perm.swap(r, bj);
         let pivot_row = a[r];
-        for row in a.iter_mut().skip(r + 1) {
+        for row in a.iter_mut().take(D - 1).skip(r + 1) {
             let f = row[r] / pivot_row[r];
             for c in r..D {
                 row[c] -= f * pivot_row[c];
@@ -314,13 +348,13 @@ fn hyperplane(pts: &[[f64; D]], v: &[usize; D], interior: &[f64; D]) -> Option<(
 /// The hyperplane of the new facet `ridge + apex` from the two facets that share the ridge:
 /// both normals are orthogonal to the ridge, so the new one is the combination of them that is
 /// orthogonal to `apex - ridge` (the "rotation about the ridge" of gift wrapping), O(D) instead of
-/// an elimination. `None` when the result does not pass through all six vertices to 1e-13 (nearly
+/// an elimination. `None` when the result does not pass through all `D` vertices to 1e-13 (nearly
 /// parallel normals), so the caller falls back to [`hyperplane`].
-fn rotated_plane(
+fn rotated_plane<const D: usize>(
     pts: &[[f64; D]],
     v: &[usize; D],
-    visible: &Facet,
-    other: &Facet,
+    visible: &Facet<D>,
+    other: &Facet<D>,
     interior: &[f64; D],
 ) -> Option<([f64; D], f64)> {
     // Both facets' apex distances are those the visibility search computed.
@@ -347,7 +381,57 @@ fn rotated_plane(
     Some((n, b))
 }
 
-impl Builder {
+/// What [`construct`] built.
+pub(crate) enum Construction<const D: usize> {
+    /// The points' affine dimension is below `D`: no facets.
+    Flat(usize),
+    /// A verified hull, and whether it needed the joggled rebuild.
+    Built(Builder<D>, bool),
+}
+
+/// Builds and verifies the hull of `pts` (scaled to at most unit norm), rebuilding on
+/// deterministically joggled copies when the first build fails (see the module docs).
+///
+/// # Errors
+/// [`MetricError::Numerical`] if even the joggled rebuilds fail.
+pub(crate) fn construct<const D: usize>(pts: &[[f64; D]]) -> Result<Construction<D>, MetricError> {
+    let mut builder = Builder::new();
+    match builder.build(pts) {
+        Ok(dim) if dim < D => return Ok(Construction::Flat(dim)),
+        Ok(_) if builder.verify(pts) => return Ok(Construction::Built(builder, false)),
+        _ => {}
+    }
+    let mut rng = ChaCha8Rng::seed_from_u64(0);
+    for amplitude in [1e-10, 1e-9, 1e-8] {
+        let joggled: Vec<[f64; D]> = pts
+            .iter()
+            .map(|p| std::array::from_fn(|i| p[i] + amplitude * rng.random_range(-1.0..1.0)))
+            .collect();
+        let mut builder = Builder::new();
+        match builder.build(&joggled) {
+            Ok(dim) if dim < D => return Ok(Construction::Flat(dim)),
+            Ok(_) if builder.verify(&joggled) => {
+                builder.refit(pts);
+                return Ok(Construction::Built(builder, true));
+            }
+            _ => {}
+        }
+    }
+    Err(MetricError::Numerical {
+        reason: "convex hull construction failed even on joggled points".into(),
+    })
+}
+
+impl<const D: usize> Builder<D> {
+    fn new() -> Self {
+        Self {
+            facets: Vec::new(),
+            interior: [0.0; D],
+            epoch: 0,
+            next_outside: Vec::new(),
+        }
+    }
+
     /// Appends point `q` at distance `d` to facet `f`'s conflict list.
     fn push_outside(&mut self, f: usize, q: usize, d: f64) {
         self.next_outside[q] = NONE;
@@ -361,10 +445,11 @@ impl Builder {
         facet.far = facet.far.max(d);
     }
 
-    /// Builds the hull; returns the affine dimension (< 6 means no facets were built).
+    /// Builds the hull; returns the affine dimension (< D means no facets were built).
     fn build(&mut self, pts: &[[f64; D]]) -> Result<usize, BuildFailure> {
-        // Sub-ridge keys pack vertex indices in 32 bits (such inputs would not fit in memory).
-        if u32::try_from(pts.len()).is_err() {
+        // Sub-ridge keys pack vertex indices in 128 / (D - 2) bits (25 for D = 7: such inputs
+        // would not fit in memory).
+        if D < 3 || (pts.len() as u128) >> (128 / (D as u32 - 2)) != 0 {
             return Err(BuildFailure);
         }
         let simplex = match initial_simplex(pts) {
@@ -560,7 +645,7 @@ impl Builder {
                     let key = if bitmask {
                         ridge ^ 1u128 << v[r]
                     } else {
-                        let mut key = [0; 4];
+                        let mut key = [0; D];
                         let mut j = 0;
                         for (i, &vi) in v[..D - 1].iter().enumerate() {
                             if i != r {
@@ -568,7 +653,7 @@ impl Builder {
                                 j += 1;
                             }
                         }
-                        sorted_key(key)
+                        sorted_key(&mut key[..D - 2])
                     };
                     let mut h = hash_key(key, mask);
                     loop {
@@ -679,7 +764,9 @@ impl Builder {
             }
         }
     }
+}
 
+impl Builder<6> {
     fn finish(self, points: usize, scale: f64, joggled: bool) -> ConvexHull6 {
         let facets: Vec<HullFacet> = self
             .facets
@@ -702,15 +789,15 @@ impl Builder {
         ConvexHull6 {
             facets,
             vertices,
-            affine_dimension: D,
+            affine_dimension: 6,
             joggled,
         }
     }
 }
 
-/// Seven affinely independent points, greedily spread out; `Err(dim)` with the affine
+/// `D + 1` affinely independent points, greedily spread out; `Err(dim)` with the affine
 /// dimension when there are none.
-fn initial_simplex(pts: &[[f64; D]]) -> Result<[usize; D + 1], usize> {
+fn initial_simplex<const D: usize>(pts: &[[f64; D]]) -> Result<Vec<usize>, usize> {
     let mut centroid = [0.0; D];
     for p in pts {
         for c in 0..D {
@@ -722,7 +809,7 @@ fn initial_simplex(pts: &[[f64; D]]) -> Result<[usize; D + 1], usize> {
     let i0 = (0..pts.len())
         .max_by(|&a, &b| dist2(&pts[a], &centroid).total_cmp(&dist2(&pts[b], &centroid)))
         .ok_or(0usize)?;
-    let mut chosen = [i0; D + 1];
+    let mut chosen = vec![i0; D + 1];
     let mut basis: Vec<[f64; D]> = Vec::with_capacity(D);
     for (k, slot) in chosen.iter_mut().enumerate().skip(1) {
         let residual = |p: &[f64; D]| -> [f64; D] {

@@ -10,7 +10,8 @@
 //! - gravity: [`gravity_resistance`] (course `1 / (1 + J)`) and [`gravity_margin`] (an LP with a
 //!   per-contact force limit);
 //! - Ferrari-Canny: [`ferrari_canny_sampled`] (course, random unit wrenches) and the exact
-//!   [`epsilon_l1`] / [`epsilon_linf`] through a pure-Rust 6-D [`ConvexHull6`];
+//!   [`epsilon_l1`] / [`epsilon_linf`] through a pure-Rust 6-D [`ConvexHull6`] (the
+//!   L-infinity hull of two contacts through their Cayley polytope in R^7, the same Quickhull);
 //! - [`robust_force_closure`] under contact perturbations projected onto a [`Surface`];
 //! - [`Metric`] / [`GraspMetric`]: any of them by name.
 //!
@@ -45,6 +46,7 @@
 //! # Ok::<(), Box<dyn std::error::Error>>(())
 //! ```
 
+mod cayley;
 mod closure;
 mod epsilon;
 mod error;

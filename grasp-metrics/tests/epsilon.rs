@@ -271,6 +271,47 @@ proptest! {
     }
 
     #[test]
+    fn two_contact_linf_equals_the_hull_of_the_minkowski_sum(
+        d2 in prop::array::uniform3(-1.0f64..1.0), mu in 0.1f64..1.0, gamma in 0.0f64..0.3,
+        k in 3usize..10, with_origin in any::<bool>(),
+    ) {
+        // epsilon_linf takes two contacts through their Cayley polytope in R^7; the reference is
+        // the 6-D hull of every sum of one point per contact.
+        let d = Vector3::new(0.3, 1.0, -0.2);
+        let g = sphere_grasp(0.04, d, -d + Vector3::from(d2), mu, k, gamma * 0.04);
+        let gens = g.wrench_generators().unwrap();
+        let (a, b) = gens.split_at(gens.len() / 2);
+        let with = |set: &[Vector6<f64>]| {
+            let mut v = set.to_vec();
+            if with_origin {
+                v.push(Vector6::zeros());
+            }
+            v
+        };
+        let (a, b) = (with(a), with(b));
+        let sums: Vec<Vector6<f64>> = a.iter().flat_map(|p| b.iter().map(move |q| p + q)).collect();
+        let reference = epsilon_of_points(&sums, g.rho()).unwrap();
+        let e = epsilon_linf_with(&g, with_origin).unwrap();
+        prop_assert_eq!((e.points, e.rank), (reference.points, reference.rank));
+        if reference.signed_distance == f64::NEG_INFINITY {
+            prop_assert_eq!(e.signed_distance, f64::NEG_INFINITY);
+            prop_assert_eq!(e.status, EpsilonStatus::Degenerate);
+        } else {
+            let tol = 1e-9 * reference.signed_distance.abs().max(1.0);
+            prop_assert!((e.signed_distance - reference.signed_distance).abs() <= tol,
+                "{} vs {}", e.signed_distance, reference.signed_distance);
+            prop_assume!(reference.signed_distance.abs() > 1e-8);
+            prop_assert_eq!(e.status, reference.status);
+            prop_assert_eq!(e.epsilon > 0.0, reference.epsilon > 0.0);
+            // The worst direction supports the sum at the nearest facet's offset.
+            let u = e.worst_direction.unwrap();
+            prop_assert!((u.norm() - 1.0).abs() < 1e-12);
+            let h = ConvexHull6::support(&a, &u) + ConvexHull6::support(&b, &u);
+            prop_assert!((h - e.signed_distance).abs() <= tol, "{} vs {}", h, e.signed_distance);
+        }
+    }
+
+    #[test]
     fn general_test_holds_iff_epsilon_positive(
         d2 in prop::array::uniform3(-1.0f64..1.0), mu in 0.1f64..1.0, gamma in 0.0f64..0.5,
     ) {
