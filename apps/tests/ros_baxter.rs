@@ -151,6 +151,19 @@ fn ros_limit_violation_is_refused_and_never_published() {
     };
     let ok = [0.1, -0.5, 0.0, 0.8, 0.0, 1.2, 0.0];
     robot.command_joint_positions(Arm::Left, &ok).unwrap();
+    // `subscribe` returns once the master knows the listener; the TCP link to our publisher
+    // follows the master's publisherUpdate, which the Python master on a busy CI machine has
+    // been seen to deliver over a second late (stop 34's official run saw 36 messages in the
+    // 1.5 s window). So the window opens at the first message, not at `subscribe`.
+    let t0 = Instant::now();
+    while seen.lock().unwrap().is_empty() {
+        assert!(
+            t0.elapsed() < Duration::from_secs(15),
+            "no command reached the listener in 15 s"
+        );
+        robot.wait(0.02).unwrap();
+    }
+    let n_open = seen.lock().unwrap().len();
     robot.wait(1.0).unwrap();
     let mut bad = ok;
     bad[1] = 2.0; // s1's upper limit is 1.047 rad
@@ -160,12 +173,13 @@ fn ros_limit_violation_is_refused_and_never_published() {
         "{r:?}"
     );
     robot.wait(0.5).unwrap();
-    let n_before = seen.lock().unwrap().len();
+    let n_window = seen.lock().unwrap().len() - n_open;
     robot.stop().unwrap();
     listener.stop();
     let seen = seen.lock().unwrap();
-    // Streaming at 100 Hz: about 150 messages in 1.5 s, all of them the valid target.
-    assert!(n_before > 50, "only {n_before} commands seen in 1.5 s");
+    // Streaming at 100 Hz: about 150 messages in 1.5 s, all of them the valid target; the
+    // refused command must not have stopped the stream.
+    assert!(n_window > 50, "only {n_window} commands seen in 1.5 s");
     for m in seen.iter() {
         assert_eq!(m.mode, JointCommand::POSITION_MODE);
         assert_eq!(
