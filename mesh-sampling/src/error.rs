@@ -123,6 +123,14 @@ pub enum QueryError {
         /// The value given (m).
         max_distance: f64,
     },
+    /// A batch query was given an output slice of another length than its inputs.
+    #[error("{origins} ray origins need as many hit slots, got {hits}")]
+    LengthMismatch {
+        /// Rays given.
+        origins: usize,
+        /// Output slots given.
+        hits: usize,
+    },
     /// Inside/outside has no meaning on a mesh that does not enclose a volume.
     #[error(
         "point containment needs a closed mesh, but this one has {boundary_edges} boundary edges and {inconsistent_edges} inconsistently oriented edges"

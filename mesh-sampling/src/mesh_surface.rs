@@ -6,7 +6,7 @@ use std::sync::OnceLock;
 use friction_cone::{Surface, SurfaceError, SurfacePoint};
 use nalgebra::{Isometry3, Point3, Unit, Vector3};
 
-use crate::bvh::{Bvh, Location};
+use crate::bvh::{Bvh, Location, PACKET};
 use crate::error::{MeshError, QueryError};
 use crate::load::{LoadOptions, load_raw};
 use crate::raw::RawMesh;
@@ -120,6 +120,23 @@ fn check_point(p: &Point3<f64>) -> Result<(), QueryError> {
     } else {
         Err(QueryError::NonFinitePoint { p: (*p).into() })
     }
+}
+
+/// `d` scaled to unit length, or why it cannot be.
+fn unit_direction(d: &Vector3<f64>) -> Result<Vector3<f64>, QueryError> {
+    let norm = d.norm();
+    if !(norm.is_finite() && norm > 0.0) {
+        return Err(QueryError::InvalidDirection { d: (*d).into() });
+    }
+    Ok(d / norm)
+}
+
+/// A ray's reach must be at least 0 (infinity allowed).
+fn check_max_distance(max_distance: f64) -> Result<(), QueryError> {
+    if max_distance.is_nan() || max_distance < 0.0 {
+        return Err(QueryError::InvalidMaxDistance { max_distance });
+    }
+    Ok(())
 }
 
 impl MeshSurface {
@@ -386,6 +403,9 @@ impl MeshSurface {
 
     /// The first surface point along the ray from `p_OR` in direction `d_O` (frame O, any
     /// non-zero length) within `max_distance` (m, may be infinite); `None` if it hits nothing.
+    /// A ray through an edge or vertex meets its triangles at the same distance; the one
+    /// reported is fixed by the mesh alone (the first in the tree's order), not by the path
+    /// the query took, so [`Self::cast_parallel_rays`] reports the same one.
     ///
     /// # Errors
     /// [`QueryError::NonFinitePoint`], [`QueryError::InvalidDirection`],
@@ -411,15 +431,60 @@ impl MeshSurface {
         max_distance: f64,
     ) -> Result<Option<RayHit>, QueryError> {
         check_point(p_OR)?;
-        let norm = d_O.norm();
-        if !(norm.is_finite() && norm > 0.0) {
-            return Err(QueryError::InvalidDirection { d: (*d_O).into() });
-        }
-        if max_distance.is_nan() || max_distance < 0.0 {
-            return Err(QueryError::InvalidMaxDistance { max_distance });
-        }
-        let dir = d_O / norm;
+        let dir = unit_direction(d_O)?;
+        check_max_distance(max_distance)?;
         Ok(self.cast_unit_ray(p_OR, &dir, max_distance))
+    }
+
+    /// [`Self::cast_ray`] for many rays that share the direction `d_O` (frame O, any non-zero
+    /// length), cast together: `hits_O[r]` is exactly what `cast_ray(&origins_O[r], d_O,
+    /// max_distance)` returns, bit for bit. Rays go through the tree in packets of 32, one
+    /// traversal per packet, which pays when the rays are close together: a Baxter pad's 27
+    /// closing rays take 9.2 us against 11.2 us one by one on a 3 cm ball of 320 triangles,
+    /// 24.7 against 29.0 us on a 12,000-triangle pawn (criterion medians).
+    ///
+    /// # Errors
+    /// Those of [`Self::cast_ray`], for the first origin that is not finite;
+    /// [`QueryError::LengthMismatch`] when `hits_O` is not as long as `origins_O`.
+    ///
+    /// ```
+    /// use mesh_sampling::{shapes, MeshSurface, RepairOptions};
+    /// use nalgebra::{Point3, Vector3};
+    /// let cube = MeshSurface::from_raw(shapes::cuboid(Vector3::new(0.1, 0.1, 0.1))?, &RepairOptions::default())?;
+    /// // Three rays along +x: two meet the face at x = -0.05, the third passes above the cube.
+    /// let origins = [0.0, 0.04, 0.06].map(|z| Point3::new(-1.0, 0.01, z));
+    /// let mut hits = [None; 3];
+    /// cube.cast_parallel_rays(&origins, &Vector3::x(), f64::INFINITY, &mut hits)?;
+    /// assert!((hits[1].unwrap().distance - 0.95).abs() < 1e-12);
+    /// assert!(hits[2].is_none());
+    /// assert_eq!(hits[0], cube.cast_ray(&origins[0], &Vector3::x(), f64::INFINITY)?);
+    /// # Ok::<(), Box<dyn std::error::Error>>(())
+    /// ```
+    pub fn cast_parallel_rays(
+        &self,
+        origins_O: &[Point3<f64>],
+        d_O: &Vector3<f64>,
+        max_distance: f64,
+        hits_O: &mut [Option<RayHit>],
+    ) -> Result<(), QueryError> {
+        if hits_O.len() != origins_O.len() {
+            return Err(QueryError::LengthMismatch {
+                origins: origins_O.len(),
+                hits: hits_O.len(),
+            });
+        }
+        origins_O.iter().try_for_each(check_point)?;
+        let dir = unit_direction(d_O)?;
+        check_max_distance(max_distance)?;
+        let mut found = [None; PACKET];
+        for (origins, hits) in origins_O.chunks(PACKET).zip(hits_O.chunks_mut(PACKET)) {
+            let found = &mut found[..origins.len()];
+            self.bvh().cast_parallel(origins, &dir, max_distance, found);
+            for ((hit, found), p_OR) in hits.iter_mut().zip(found.iter()).zip(origins) {
+                *hit = found.map(|(tri, distance)| self.ray_hit(p_OR, &dir, tri, distance));
+            }
+        }
+        Ok(())
     }
 
     /// Ray cast with a checked origin and unit direction.
@@ -430,15 +495,20 @@ impl MeshSurface {
         max_distance: f64,
     ) -> Option<RayHit> {
         let (tri, distance) = self.bvh().cast_ray(p_OR, dir, max_distance)?;
+        Some(self.ray_hit(p_OR, dir, tri, distance))
+    }
+
+    /// The hit of the ray from `p_OR` along the unit `dir` on triangle `tri` at `distance`.
+    fn ray_hit(&self, p_OR: &Point3<f64>, dir: &Vector3<f64>, tri: u32, distance: f64) -> RayHit {
         let t = tri as usize;
         let n_out_O = self.face_normals[t];
-        Some(RayHit {
+        RayHit {
             p_OH: p_OR + dir * distance,
             distance,
             triangle: t,
             n_out_O,
             entering: n_out_O.dot(dir) < 0.0,
-        })
+        }
     }
 
     /// Whether `p_OQ` (m, frame O) is inside the closed mesh (points on the surface count as

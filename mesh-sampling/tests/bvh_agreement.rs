@@ -245,6 +245,100 @@ proptest! {
     }
 }
 
+/// Unit vectors across `d`.
+fn across(d: &Vector3<f64>) -> (Vector3<f64>, Vector3<f64>) {
+    let e1 = d.cross(&Vector3::new(0.3, -0.5, 0.8)).normalize();
+    (e1, d.cross(&e1))
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig::with_cases(48))]
+
+    /// Packets are exact: every ray's hit is the single ray's, bit for bit, whether the rays
+    /// form a pad's grid on a plane across the direction (as the planner casts them) or start
+    /// anywhere, in one packet or several, bounded or not.
+    #[test]
+    fn parallel_rays_equal_single_rays(
+        kind in 0usize..6,
+        seed in any::<u64>(),
+        across_n in 1usize..7,
+        along_n in 1usize..10,
+        scattered in 0usize..12,
+        bounded in any::<bool>(),
+    ) {
+        let mesh = random_shape(kind, seed);
+        let scale = mesh.diagonal();
+        let mut rng = ChaCha8Rng::seed_from_u64(seed ^ 0x9e37);
+        let target = query_points(&mesh, 1, seed.wrapping_add(4))[0];
+        let from = query_points(&mesh, 1, seed.wrapping_add(5))[0];
+        // Not normalised: the packet scales it as cast_ray does.
+        let d = (target - from) * rng.random_range(0.1..10.0);
+        let (e1, e2) = across(&d.normalize());
+        // A grid about as large as the shape, centred on the line from `from` to `target`.
+        let (w, l) = (rng.random_range(0.1..1.0) * scale, rng.random_range(0.1..1.5) * scale);
+        let mut origins = Vec::new();
+        for i in 0..across_n {
+            for k in 0..along_n {
+                let x = w * (i as f64 / (across_n.max(2) - 1) as f64 - 0.5);
+                let z = l * (k as f64 / (along_n.max(2) - 1) as f64 - 0.5);
+                origins.push(from + e1 * x + e2 * z);
+            }
+        }
+        origins.extend(query_points(&mesh, scattered, seed.wrapping_add(6)));
+        let max_distance = if bounded { rng.random_range(0.0..1.5) * scale } else { f64::INFINITY };
+        let mut hits = vec![None; origins.len()];
+        mesh.cast_parallel_rays(&origins, &d, max_distance, &mut hits).unwrap();
+        for (o, hit) in origins.iter().zip(&hits) {
+            prop_assert_eq!(*hit, mesh.cast_ray(o, &d, max_distance).unwrap(), "from {}", o);
+        }
+    }
+}
+
+#[test]
+fn parallel_rays_through_edges_and_corners_pick_what_single_rays_pick() {
+    // Rays on the lattice of a cube's edges, diagonals and corners meet two or more triangles
+    // at the same distance, triangles the tree keeps in different leaves, which a packet and a
+    // single ray visit in different orders. Both must choose the same one (with the
+    // last-found-wins rule they did not). The same lattice on a sphere, for rays in general
+    // position.
+    let cube = shapes::cuboid(Vector3::repeat(0.04)).unwrap();
+    for raw in [cube, shapes::icosphere(0.03, 2).unwrap()] {
+        let mesh = MeshSurface::from_raw(raw, &RepairOptions::default()).unwrap();
+        for d in [
+            Vector3::x(),
+            -Vector3::y(),
+            Vector3::new(1.0, 1.0, 0.0),
+            Vector3::new(1.0, 1.0, 1.0),
+        ] {
+            let (e1, e2) = across(&d.normalize());
+            let mut origins = Vec::new();
+            for i in -4..=4 {
+                for k in -4..=4 {
+                    let at = Point3::new(0.005 * i as f64, 0.005 * k as f64, 0.0);
+                    origins.push(at - d * 0.2);
+                    origins.push(at - d * 0.2 + e1 * 1e-3 + e2 * 2e-3);
+                }
+            }
+            origins.push(Point3::origin());
+            let mut hits = vec![None; origins.len()];
+            mesh.cast_parallel_rays(&origins, &d, f64::INFINITY, &mut hits)
+                .unwrap();
+            let mut hit = 0;
+            for (o, h) in origins.iter().zip(&hits) {
+                assert_eq!(
+                    *h,
+                    mesh.cast_ray(o, &d, f64::INFINITY).unwrap(),
+                    "from {o} along {d}"
+                );
+                hit += usize::from(h.is_some());
+            }
+            assert!(hit > 50, "{hit} of {} rays hit", origins.len());
+            // From the centre the far wall is met from behind.
+            assert!(!hits.last().unwrap().unwrap().entering);
+        }
+    }
+}
+
 #[test]
 fn far_and_surface_points_project_correctly() {
     let mesh = random_shape(3, 7);

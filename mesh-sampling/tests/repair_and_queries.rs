@@ -270,6 +270,47 @@ fn ray_errors_are_typed() {
 }
 
 #[test]
+fn parallel_ray_errors_are_typed() {
+    let m = cube(0.1);
+    let origins = [Point3::new(-1.0, 0.0, 0.0), Point3::new(-1.0, 0.01, 0.0)];
+    let mut hits = [None; 2];
+    assert!(matches!(
+        m.cast_parallel_rays(&origins, &Vector3::x(), 1.0, &mut hits[..1]),
+        Err(QueryError::LengthMismatch {
+            origins: 2,
+            hits: 1
+        })
+    ));
+    assert!(matches!(
+        m.cast_parallel_rays(&origins, &Vector3::new(f64::NAN, 0.0, 0.0), 1.0, &mut hits),
+        Err(QueryError::InvalidDirection { .. })
+    ));
+    assert!(matches!(
+        m.cast_parallel_rays(&origins, &Vector3::x(), f64::NAN, &mut hits),
+        Err(QueryError::InvalidMaxDistance { .. })
+    ));
+    let bad = [origins[0], Point3::new(0.0, f64::INFINITY, 0.0)];
+    assert_eq!(
+        m.cast_parallel_rays(&bad, &Vector3::x(), 1.0, &mut hits),
+        Err(QueryError::NonFinitePoint {
+            p: [0.0, f64::INFINITY, 0.0]
+        })
+    );
+    // Nothing to cast is no error; a bound short of the face leaves both rays without a hit.
+    m.cast_parallel_rays(&[], &Vector3::x(), 1.0, &mut [])
+        .unwrap();
+    m.cast_parallel_rays(&origins, &Vector3::x(), 0.9, &mut hits)
+        .unwrap();
+    assert_eq!(hits, [None, None]);
+    m.cast_parallel_rays(&origins, &Vector3::x(), 0.951, &mut hits)
+        .unwrap();
+    assert!(
+        hits.iter()
+            .all(|h| h.is_some_and(|h| (h.distance - 0.95).abs() < 1e-12 && h.entering))
+    );
+}
+
+#[test]
 fn vertex_samples_are_distinct_vertices_with_their_normals() {
     let m = build(shapes::icosphere(0.05, 2).unwrap());
     let s = sample_vertices(&m, 162, 3).unwrap();

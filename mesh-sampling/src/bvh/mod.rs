@@ -18,17 +18,20 @@
 //! to the disk, less a slack above the `f32` rounding); only triangles whose bound is below the
 //! best so far get the exact test, which pays far from a finely tessellated surface (robust
 //! force closure's 1.5 cm perturbations), where many triangles are almost as near. Ray casts
-//! use the same tree with slab tests, nearest entry first.
+//! use the same tree with slab tests, nearest entry first; rays that share a direction go
+//! through it together, a packet at a time (see `parallel`).
 
 mod build;
 mod closest;
 mod layout;
+mod parallel;
 mod ray;
 
 use nalgebra::Point3;
 
 use self::build::MAX_DEPTH;
 use self::layout::{LeafBounds, Node4, Tri};
+pub(crate) use self::parallel::PACKET;
 
 /// Which part of a triangle a closest point lies on; edges and vertices numbered locally
 /// (edge 0 = (v0, v1), 1 = (v1, v2), 2 = (v2, v0)).

@@ -37,7 +37,7 @@ fn box_entries(node: &Node4, o: &[f64; 3], inv: &[f64; 3], t_max: f64) -> [f64; 
 
 /// Lanes sorted by key, ascending (four elements: a fixed sorting network).
 #[inline(always)]
-fn sorted_lanes<T: PartialOrd + Copy>(key: &[T; 4]) -> [usize; 4] {
+pub(super) fn sorted_lanes<T: PartialOrd + Copy>(key: &[T; 4]) -> [usize; 4] {
     let mut o = [0usize, 1, 2, 3];
     let mut swap = |i: usize, j: usize| {
         if key[o[j]] < key[o[i]] {
@@ -88,7 +88,9 @@ impl Bvh {
                 }
                 let first = self.firsts[n.child[lane] as usize] as usize;
                 for (k, t) in self.tris[first..first + count].iter().enumerate() {
-                    if let Some(hit) = ray_triangle(&o.coords, d, t, best_t) {
+                    if let Some(hit) = ray_triangle(&o.coords, d, t, best_t)
+                        && takes_over(hit, first + k, best_t, best)
+                    {
                         best_t = hit;
                         best = Some(first + k);
                     }
@@ -110,17 +112,47 @@ impl Bvh {
     }
 }
 
-/// Moeller-Trumbore, both sides; the hit parameter if it lies in `[0, t_max]`.
+/// Whether a hit at `t` on leaf-order triangle `k` replaces the best so far: the nearer one
+/// wins, and of two at the same distance (a ray through a shared edge) the lower index, so the
+/// answer does not depend on the order triangles are visited in, which differs between
+/// [`Bvh::cast_ray`] and the packets of [`Bvh::cast_parallel`].
 #[inline(always)]
-fn ray_triangle(o: &Vector3<f64>, d: &Vector3<f64>, t: &Tri, t_max: f64) -> Option<f64> {
+pub(super) fn takes_over(t: f64, k: usize, best_t: f64, best: Option<usize>) -> bool {
+    t < best_t || best.is_none_or(|b| k < b)
+}
+
+/// What Moeller-Trumbore computes from the direction and the triangle alone, shared by every
+/// ray of a packet: `p = d x (c - a)` and `1 / det`; `None` when the ray runs parallel to the
+/// triangle's plane.
+#[inline(always)]
+pub(super) fn direction_terms(d: &Vector3<f64>, t: &Tri) -> Option<(Vector3<f64>, f64)> {
     let p = d.cross(&t.ac);
     let det = t.ab.dot(&p);
     if det == 0.0 || !det.is_finite() {
         return None;
     }
-    let inv = 1.0 / det;
+    Some((p, 1.0 / det))
+}
+
+/// Moeller-Trumbore, both sides; the hit parameter if it lies in `[0, t_max]`.
+#[inline(always)]
+fn ray_triangle(o: &Vector3<f64>, d: &Vector3<f64>, t: &Tri, t_max: f64) -> Option<f64> {
+    let (p, inv) = direction_terms(d, t)?;
+    ray_triangle_with(o, d, t, &p, inv, t_max)
+}
+
+/// [`ray_triangle`] given the [`direction_terms`] `p` and `inv`.
+#[inline(always)]
+pub(super) fn ray_triangle_with(
+    o: &Vector3<f64>,
+    d: &Vector3<f64>,
+    t: &Tri,
+    p: &Vector3<f64>,
+    inv: f64,
+    t_max: f64,
+) -> Option<f64> {
     let s = o - t.a;
-    let u = s.dot(&p) * inv;
+    let u = s.dot(p) * inv;
     if !(-RAY_SLACK..=1.0 + RAY_SLACK).contains(&u) {
         return None;
     }
