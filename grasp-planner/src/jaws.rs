@@ -131,27 +131,27 @@ pub fn close_jaws(
     })
 }
 
-/// The ray of jaw `jaw` (0 at `-y` of G, closing along `+y`; 1 its mirror) from its fully
-/// open inner face at pad point `(x, z)` of G along its closing direction: the surface it
-/// meets from outside within the opening, or from behind at any distance.
-fn jaw_ray(
+/// The rays of jaw `jaw` (0 at `-y` of G, closing along `+y`; 1 its mirror) from its fully
+/// open inner face at pad points `xz[r] = (x, z)` of G along its closing direction: for each,
+/// the surface it meets from outside within the opening, or from behind at any distance. One
+/// packet through the mesh's tree for the whole pad; each hit is the single ray's.
+fn jaw_rays<const N: usize>(
     mesh: &MeshSurface,
     X_OG: &Isometry3<f64>,
     open: f64,
     jaw: usize,
-    x: f64,
-    z: f64,
-) -> Result<Option<RayHit>, PlanError> {
+    xz: &[(f64, f64); N],
+) -> Result<[Option<RayHit>; N], PlanError> {
     let sign = if jaw == 0 { -1.0 } else { 1.0 };
-    let p_OR = X_OG * Point3::new(x, sign * open / 2.0, z);
+    let origins_O = xz.map(|(x, z)| X_OG * Point3::new(x, sign * open / 2.0, z));
     let d_O = X_OG.rotation * Vector3::new(0.0, -sign, 0.0);
+    let mut hits = [None; N];
     // Unbounded, so that a face met from behind at any distance shows the ray started inside;
     // a touch counts as far as the other jaw's open face (an off-centre object is pushed by
     // the first jaw to touch, so one jaw may travel more than half the gap).
-    let hit = mesh
-        .cast_ray(&p_OR, &d_O, f64::INFINITY)
+    mesh.cast_parallel_rays(&origins_O, &d_O, f64::INFINITY, &mut hits)
         .map_err(|source| PlanError::JawRay { jaw, source })?;
-    Ok(hit.filter(|h| !h.entering || h.distance <= open))
+    Ok(hits.map(|hit| hit.filter(|h| !h.entering || h.distance <= open)))
 }
 
 /// Jaw `jaw`'s contact closing from fully open, or the outcome that ends the closing.
@@ -163,26 +163,29 @@ fn first_touch(
 ) -> Result<Result<JawContact, JawClosure>, PlanError> {
     let p = gripper.params();
     let open = gripper.open_width();
-    let cast = |x: f64, z: f64| -> Result<Option<JawContact>, PlanError> {
-        Ok(jaw_ray(mesh, X_OG, open, jaw, x, z)?.map(|h| JawContact {
-            p_OC: h.p_OH,
-            n_out_O: h.n_out_O,
-            // Met from behind: negative travel, so it is the first touch and says so.
-            travel: if h.entering { h.distance } else { -1.0 },
-        }))
-    };
-    let centre = cast(0.0, 0.0)?;
-    let mut first = centre;
+    // The centre first, then the grid fingertip to root.
+    let mut xz = [(0.0, 0.0); 1 + PAD_RAYS_ACROSS * PAD_RAYS_ALONG];
     for i in 0..PAD_RAYS_ACROSS {
         // Not the very edge: a ray grazing the face's border decides nothing.
         let x = 0.9 * p.finger_width * (i as f64 / (PAD_RAYS_ACROSS - 1) as f64 - 0.5);
         for k in 0..PAD_RAYS_ALONG {
             let z = p.contact_depth - p.finger_length * k as f64 / (PAD_RAYS_ALONG - 1) as f64;
-            if let Some(c) = cast(x, z)?
-                && first.is_none_or(|f| c.travel < f.travel)
-            {
-                first = Some(c);
-            }
+            xz[1 + i * PAD_RAYS_ALONG + k] = (x, z);
+        }
+    }
+    let contacts = jaw_rays(mesh, X_OG, open, jaw, &xz)?.map(|hit| {
+        hit.map(|h| JawContact {
+            p_OC: h.p_OH,
+            n_out_O: h.n_out_O,
+            // Met from behind: negative travel, so it is the first touch and says so.
+            travel: if h.entering { h.distance } else { -1.0 },
+        })
+    });
+    let centre = contacts[0];
+    let mut first = centre;
+    for c in contacts[1..].iter().flatten() {
+        if first.is_none_or(|f| c.travel < f.travel) {
+            first = Some(*c);
         }
     }
     let Some(first) = first else {
@@ -363,18 +366,19 @@ fn press_pad(
         let x = dx * i as f64 - 0.45 * p.finger_width;
         (i, k, x, p.contact_depth - dz * k as f64)
     };
-    // None where the ray misses.
-    let mut hits: [Option<RayHit>; PRESS_RAYS] = [None; PRESS_RAYS];
-    let mut first = f64::INFINITY;
-    for (r, slot) in hits.iter_mut().enumerate() {
+    let mut xz = [(0.0, 0.0); PRESS_RAYS];
+    for (r, xz) in xz.iter_mut().enumerate() {
         let (_, _, x, z) = at(r);
-        if let Some(h) = jaw_ray(mesh, X_OG, open, jaw, x, z)? {
-            if !h.entering {
-                return Ok(Err(JawClosure::StartsInside { jaw }));
-            }
-            first = first.min(h.distance);
-            *slot = Some(h);
+        *xz = (x, z);
+    }
+    // None where the ray misses.
+    let hits = jaw_rays(mesh, X_OG, open, jaw, &xz)?;
+    let mut first = f64::INFINITY;
+    for h in hits.iter().flatten() {
+        if !h.entering {
+            return Ok(Err(JawClosure::StartsInside { jaw }));
         }
+        first = first.min(h.distance);
     }
     if !first.is_finite() {
         return Ok(Err(JawClosure::Missed { jaw }));
