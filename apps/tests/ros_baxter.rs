@@ -153,8 +153,8 @@ fn ros_limit_violation_is_refused_and_never_published() {
     robot.command_joint_positions(Arm::Left, &ok).unwrap();
     // `subscribe` returns once the master knows the listener; the TCP link to our publisher
     // follows the master's publisherUpdate, which the Python master on a busy CI machine has
-    // been seen to deliver over a second late (stop 34's official run saw 36 messages in the
-    // 1.5 s window). So the window opens at the first message, not at `subscribe`.
+    // been seen to deliver over a second late (an official CI run saw 36 messages in the 1.5 s
+    // window). So the window opens at the first message, not at `subscribe`.
     let t0 = Instant::now();
     while seen.lock().unwrap().is_empty() {
         assert!(

@@ -366,11 +366,10 @@ fn press_pad(
         let x = dx * i as f64 - 0.45 * p.finger_width;
         (i, k, x, p.contact_depth - dz * k as f64)
     };
-    let mut xz = [(0.0, 0.0); PRESS_RAYS];
-    for (r, xz) in xz.iter_mut().enumerate() {
+    let xz: [(f64, f64); PRESS_RAYS] = std::array::from_fn(|r| {
         let (_, _, x, z) = at(r);
-        *xz = (x, z);
-    }
+        (x, z)
+    });
     // None where the ray misses.
     let hits = jaw_rays(mesh, X_OG, open, jaw, &xz)?;
     let mut first = f64::INFINITY;

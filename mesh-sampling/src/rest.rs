@@ -10,6 +10,7 @@
 
 use nalgebra::{Point3, Unit, UnitQuaternion, Vector2, Vector3};
 
+use crate::basis::basis;
 use crate::error::QueryError;
 use crate::mesh_surface::MeshSurface;
 
@@ -192,16 +193,6 @@ fn outside_hull(p_OC: &Point3<f64>) -> QueryError {
             [p_OC.x, p_OC.y, p_OC.z]
         ),
     }
-}
-
-/// Two unit vectors completing `d` to a right-handed frame (e1, e2, d), chosen from `d` alone.
-fn basis(d: &Unit<Vector3<f64>>) -> (Unit<Vector3<f64>>, Unit<Vector3<f64>>) {
-    let a = d.iamin();
-    let mut other = Vector3::zeros();
-    other[a] = 1.0;
-    let e1 = Unit::new_normalize(other.cross(d));
-    let e2 = Unit::new_normalize(d.cross(&e1));
-    (e1, e2)
 }
 
 /// Indices into `pts` of their convex hull's corners, counter-clockwise (Andrew's monotone

@@ -12,27 +12,15 @@
 //! bit the same, and [`takes_over`] makes the winner among equal distances independent of the
 //! visiting order.
 
-use nalgebra::{Point3, Vector3};
+use nalgebra::{Point3, Unit, Vector3};
+
+use crate::basis::basis;
 
 use super::ray::{direction_terms, ray_triangle_with, sorted_lanes, takes_over};
 use super::{Bvh, STACK};
 
 /// Rays per packet: the per-ray state lives on the stack.
 pub(crate) const PACKET: usize = 32;
-
-/// Two unit vectors spanning the plane across the unit direction `d`.
-fn across(d: &Vector3<f64>) -> (Vector3<f64>, Vector3<f64>) {
-    let a = d.abs();
-    let axis = if a.x <= a.y && a.x <= a.z {
-        Vector3::x()
-    } else if a.y <= a.z {
-        Vector3::y()
-    } else {
-        Vector3::z()
-    };
-    let e1 = d.cross(&axis).normalize();
-    (e1, d.cross(&e1))
-}
 
 impl Bvh {
     /// For each origin `o[r]`, the first triangle hit by `o[r] + t d`, `0 <= t <= t_max`, from
@@ -50,7 +38,9 @@ impl Bvh {
         if n == 0 {
             return;
         }
-        let (e1, e2) = across(d);
+        // Any frame across the direction serves: the shadows only bound what the exact test
+        // decides.
+        let (e1, e2) = basis(&Unit::new_unchecked(*d));
         // Each origin across the direction (its shadow point) and along it.
         let mut across_o = [(0.0, 0.0); PACKET];
         let mut along_o = [0.0; PACKET];
